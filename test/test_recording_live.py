@@ -219,11 +219,12 @@ def test_player_republishes_with_timing_and_clock(tmp_path):
         FaultState, "/gearbox/fault_state", lambda m: faults.append(m.id), latched
     )
     player = subprocess.Popen(
-        [str(BIN / "gearbox_player"), str(bag), "--clock", "--wait", "1.0"],
+        [str(BIN / "gearbox_player"), str(bag), "--clock", "--wait", "15",
+         "--topics", "/gearbox/accel", "/gearbox/fault_state"],
         env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )  # fmt: skip
     try:
-        deadline = time.monotonic() + 20
+        deadline = time.monotonic() + 40
         while player.poll() is None and time.monotonic() < deadline:
             executor_spin(node, context)
         for _ in range(10):

@@ -97,8 +97,14 @@ class BagPlayer(Node):
                     )
                 publishers[conn.id] = by_topic[conn.topic]
             if wait_for_subscribers > 0:
-                # discovery takes up to a few hundred ms: give subscribers a chance to match
-                stop.wait(wait_for_subscribers)
+                # discovery takes up to a few hundred ms, more on a loaded machine: wait
+                # until every played topic has a subscriber, at most wait_for_subscribers s
+                waited = [*by_topic.values(), *([self.clock_pub] if self.clock_pub else [])]
+                deadline = time.monotonic() + wait_for_subscribers
+                while not stop.is_set() and time.monotonic() < deadline:
+                    if all(pub.get_subscription_count() > 0 for pub in waited):
+                        break
+                    stop.wait(0.02)
             t0_wall = time.monotonic()
             t0_bag: int | None = None
             next_clock = 0.0
@@ -137,7 +143,10 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--topics", nargs="+", help="only these topics")
     parser.add_argument("--loop", action="store_true", help="play again and again")
     parser.add_argument(
-        "--wait", type=float, default=0.5, help="wait S s for subscribers before starting"
+        "--wait",
+        type=float,
+        default=0.5,
+        help="wait at most S s for every played topic to have a subscriber before starting",
     )
     return parser
 
