@@ -46,7 +46,7 @@ def test_mean_mesh_force_balances_the_driving_torque(healthy_run):
     sim, chunk = healthy_run
     expected = sim.config.operating.load_torque / sim.geometry.base_radius1  # 567.6 N
     assert expected == pytest.approx(567.6, abs=0.1)
-    assert chunk.mesh_force.mean() == pytest.approx(expected, rel=0.01)
+    assert chunk.mesh_force.mean() == pytest.approx(expected, rel=1e-4)  # README: 0.01 %
 
 
 def test_bearings_carry_the_mesh_force_plus_the_weights(healthy_run):
@@ -147,14 +147,14 @@ def test_one_run_equals_the_same_run_in_chunks():
     assert [p.first_sample_index for p in parts] == [0, 1, 1000, 5000, 5017]
 
 
-def test_halving_the_time_step_changes_rms_by_less_than_one_percent():
+def test_halving_the_time_step_changes_rms_by_less_than_0_01_percent():
     rms = []
     for steps in (2, 4):
         signal = SignalConfig(steps_per_sample=steps)
         config = GearboxConfig(signal=signal).with_spall(**PAPER_SPALL)
         chunk = GearboxSimulator(config).run(0.4)
         rms.append(np.sqrt(np.mean(chunk.accel**2, axis=0)))
-    np.testing.assert_allclose(rms[0], rms[1], rtol=0.01)
+    np.testing.assert_allclose(rms[0], rms[1], rtol=1e-4)  # README: < 0.01 %
 
 
 def test_noise_is_deterministic_for_a_seed():

@@ -227,9 +227,10 @@ def test_monitor_goes_from_ok_to_warn_when_a_spall_is_injected():
             lambda: any(d.level in (DiagnosticStatus.WARN, DiagnosticStatus.ERROR) for d in diags),
             5.0, "WARN or ERROR on /diagnostics",
         )  # fmt: skip
-        gaps = next(d for d in reversed(diags) if d.level != DiagnosticStatus.OK)
-        values = {kv.key: kv.value for kv in gaps.values}
-        assert values["state"] == "monitoring" and int(values["gaps"]) >= 0
+        status = next(d for d in reversed(diags) if d.level != DiagnosticStatus.OK)
+        values = {kv.key: kv.value for kv in status.values}
+        # a local reliable stream loses nothing: the monitor saw every chunk
+        assert values["state"] == "monitoring" and int(values["gaps"]) == 0
     finally:
         executor.shutdown()
         node.destroy_node()

@@ -160,8 +160,9 @@ def test_hertz_and_fillet(mesh: MeshStiffness) -> None:
 
 
 def test_healthy_mean_and_ratio_plausible(healthy) -> None:
-    assert 6.5e8 <= healthy.mean <= 1.0e9
-    assert 1.6 <= healthy.max / healthy.min <= 2.0
+    # the README's figures, to the digits it quotes: mean 6.59e8 N/m, max/min 1.83
+    assert healthy.mean == pytest.approx(6.59e8, abs=0.005e8)
+    assert healthy.max / healthy.min == pytest.approx(1.83, abs=0.005)
     assert healthy.angle.size == 25 * P and healthy.angle[0] == 0.0
     assert healthy.angle[-1] < 2 * math.pi
     assert healthy.contact_ratio == pytest.approx(1.68814, abs=1e-5)
