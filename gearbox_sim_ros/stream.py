@@ -35,9 +35,35 @@ FAULT_STATE = "gearbox_sim_msgs/msg/FaultState"
 GEARBOX_DESCRIPTION = "gearbox_sim_msgs/msg/GearboxDescription"
 
 LAYOUT_CHANNEL_MAJOR = 0  # SignalChunk.LAYOUT_CHANNEL_MAJOR
+LAYOUT_INTERLEAVED = 1  # SignalChunk.LAYOUT_INTERLEAVED
 
 TACHO_CHANNELS = ("pinion_angle", "tacho")
 TACHO_UNITS = ("rad", "1")
+
+
+def chunk_samples(msg: Any) -> np.ndarray:
+    """The samples of a ``SignalChunk`` as a (channels, samples) float32 array.
+
+    Honours ``layout`` (channel-major or interleaved). Works on rclpy messages
+    and on rosbags-deserialized ones alike (both expose the same fields); the
+    result is a view where the layout allows, so do not write to it.
+
+    >>> from types import SimpleNamespace
+    >>> m = SimpleNamespace(channel_names=["a", "b"], samples_per_channel=3,
+    ...                     layout=LAYOUT_INTERLEAVED, data=np.arange(6, dtype=np.float32))
+    >>> chunk_samples(m).tolist()
+    [[0.0, 2.0, 4.0], [1.0, 3.0, 5.0]]
+    """
+    n = int(msg.samples_per_channel)
+    channels = len(msg.channel_names)
+    data = np.frombuffer(msg.data, dtype=np.float32)
+    if data.size != n * channels:
+        raise ValueError(
+            f"SignalChunk holds {data.size} values, expected {channels} channels x {n} samples"
+        )
+    if int(msg.layout) == LAYOUT_INTERLEAVED:
+        return data.reshape(n, channels).T
+    return data.reshape(channels, n)
 
 
 def accel_frames(frame_prefix: str = "gearbox") -> tuple[str, ...]:

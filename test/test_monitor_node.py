@@ -20,8 +20,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from gearbox_sim_ros.ros.environment import ros_environment
-from gearbox_sim_ros.ros.monitor_node import (
+from gearbox_sim_ros.analysis.monitoring import (
     ERROR,
     OK,
     WARN,
@@ -30,6 +29,7 @@ from gearbox_sim_ros.ros.monitor_node import (
     compute_indicators,
     shaft_frequency_from_angle,
 )
+from gearbox_sim_ros.ros.environment import ros_environment
 
 REPO = Path(__file__).resolve().parents[1]
 BIN = Path(sys.executable).parent

@@ -30,6 +30,7 @@ import numpy as np
 
 from ..analysis import amplitude_at, envelope_spectrum
 from ..ros.environment import ros_environment
+from ..stream import chunk_samples
 
 PAPER_SPALL = {"spall_length_mm": 2.0, "spall_width_mm": 20.0, "spall_depth_mm": 1.0}
 CHANNEL = "sensor1_x"
@@ -69,12 +70,7 @@ def _indicators(chunks: list, fault_id: int, f_r1: float) -> tuple[float, float,
     if not picked:
         return 0.0, float("nan"), float("nan")
     channel = list(picked[0].channel_names).index(CHANNEL)
-    x = np.concatenate(
-        [
-            np.frombuffer(c.data, np.float32).reshape(-1, c.samples_per_channel)[channel]
-            for c in picked
-        ]
-    ).astype(np.float64)
+    x = np.concatenate([chunk_samples(c)[channel] for c in picked]).astype(np.float64)
     fs = float(picked[0].sample_rate)
     f, a = envelope_spectrum(x, fs)
     return x.size / fs, float(np.sqrt(np.mean(x * x))), float(amplitude_at(f, a, f_r1, 1.0))

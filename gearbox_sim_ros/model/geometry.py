@@ -173,11 +173,6 @@ class GearPairGeometry:
         return 2.0 * math.pi / self.teeth1
 
     @property
-    def gear_ratio(self) -> float:
-        """N2 / N1."""
-        return self.teeth2 / self.teeth1
-
-    @property
     def double_contact_fraction(self) -> float:
         """Fraction of a mesh period with two pairs in contact, epsilon - 1 (for 1 < eps < 2)."""
         return self.contact_ratio - math.floor(self.contact_ratio)

@@ -52,7 +52,14 @@ from rcl_interfaces.srv import (
 from rclpy.node import Node
 from std_srvs.srv import Trigger
 
-from ..stream import TOPIC_ACCEL, TOPIC_DESCRIPTION, TOPIC_FAULT, TOPIC_MESH, TOPIC_TACHO
+from ..stream import (
+    TOPIC_ACCEL,
+    TOPIC_DESCRIPTION,
+    TOPIC_FAULT,
+    TOPIC_MESH,
+    TOPIC_TACHO,
+    chunk_samples,
+)
 from .convert import time_to_ns
 from .qos import diagnostics_qos, latched_qos, stream_qos
 
@@ -277,7 +284,7 @@ class TopicMonitor:
         s = self.stats[topic]
         n = int(msg.samples_per_channel)
         channels = len(msg.channel_names)
-        data = np.frombuffer(msg.data, dtype=np.float32).reshape(channels, n)
+        data = chunk_samples(msg)
         if s.next_index is not None and msg.first_sample_index != s.next_index:
             s.gaps += 1
         s.next_index = int(msg.first_sample_index) + n
@@ -348,10 +355,7 @@ class TopicMonitor:
             return np.zeros((0, 0)), math.nan, []
         chunks = list(self.accel_chunks)
         names = list(chunks[-1].channel_names)
-        arrays = [
-            np.frombuffer(c.data, dtype=np.float32).reshape(len(names), c.samples_per_channel)
-            for c in chunks
-        ]
+        arrays = [chunk_samples(c) for c in chunks]
         return np.concatenate(arrays, axis=1), float(chunks[-1].sample_rate), names
 
 
@@ -459,7 +463,7 @@ def _cmd_summary(node: Node, args: argparse.Namespace) -> int:
 
 def _chunk_text(msg: SignalChunk) -> str:
     n = msg.samples_per_channel
-    data = np.frombuffer(msg.data, dtype=np.float32).reshape(len(msg.channel_names), n)
+    data = chunk_samples(msg)
     rms = np.sqrt(np.mean(np.square(data, dtype=np.float64), axis=1))
     return (
         f"stamp {time_to_ns(msg.header.stamp) / 1e9:.6f} first_sample_index "

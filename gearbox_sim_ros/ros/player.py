@@ -14,7 +14,6 @@ topic recorded in the bag is then not replayed.
 from __future__ import annotations
 
 import argparse
-import importlib
 import signal
 import sys
 import threading
@@ -32,11 +31,7 @@ from rosbags.interfaces import QosDurability, QosReliability
 from rosgraph_msgs.msg import Clock
 
 from ..recording.typestore import gearbox_typestore
-
-
-def _message_class(type_name: str) -> Any:
-    package, kind, name = type_name.split("/")
-    return getattr(importlib.import_module(f"{package}.{kind}"), name)
+from .convert import message_class, time_from_ns
 
 
 def publisher_qos(connection: Any) -> QoSProfile:
@@ -54,9 +49,7 @@ def publisher_qos(connection: Any) -> QoSProfile:
 
 
 def _time_msg(ns: int) -> Clock:
-    clock = Clock()
-    clock.clock.sec, clock.clock.nanosec = divmod(int(ns), 1_000_000_000)
-    return clock
+    return Clock(clock=time_from_ns(ns))
 
 
 class BagPlayer(Node):
@@ -93,7 +86,7 @@ class BagPlayer(Node):
             for conn in connections:
                 if conn.topic not in by_topic:
                     by_topic[conn.topic] = self.create_publisher(
-                        _message_class(conn.msgtype), conn.topic, publisher_qos(conn)
+                        message_class(conn.msgtype), conn.topic, publisher_qos(conn)
                     )
                 publishers[conn.id] = by_topic[conn.topic]
             if wait_for_subscribers > 0:

@@ -40,6 +40,7 @@ from rosbags.interfaces import QosTime as RosbagsQosTime
 
 from ..recording.bag_writer import BagRecorder, RecordingError
 from ..recording.typestore import ensure_type
+from .convert import message_class
 
 #: topics every node has; recorded only when named explicitly
 GRAPH_TOPICS = ("/parameter_events", "/rosout")
@@ -137,7 +138,7 @@ class GraphRecorder(Node):
                 self.get_logger().error(f"{name}: {error}")
                 self.skipped.add(name)
                 continue
-            msg_type = _message_class(type_name)
+            msg_type = message_class(type_name)
             self.subscriptions_by_topic[name] = self.create_subscription(
                 msg_type, name, self._callback(name, type_name), subscription_qos(offered),
                 raw=True,
@@ -158,14 +159,6 @@ class GraphRecorder(Node):
                     self.get_logger().error(str(error))
 
         return on_message
-
-
-def _message_class(type_name: str) -> Any:
-    """The rclpy message class of ``pkg/msg/Name`` (the subscription needs it even raw)."""
-    import importlib
-
-    package, kind, name = type_name.split("/")
-    return getattr(importlib.import_module(f"{package}.{kind}"), name)
 
 
 def build_parser() -> argparse.ArgumentParser:
