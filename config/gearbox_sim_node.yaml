@@ -8,7 +8,10 @@
 # live      = `ros2 param set /gearbox_sim NAME VALUE` (or `gearbox-ros set NAME=VALUE`)
 #             while running; applies at the next chunk boundary, a set of several
 #             values (set_parameters_atomically) applies together.
-gearbox_sim:
+# The key /** matches the node under any name and namespace (ros2 launch ...
+# namespace:=line1 runs /line1/gearbox_sim): a key "gearbox_sim" would match only
+# /gearbox_sim and be ignored silently elsewhere. Give each node its own file.
+/**:
   ros__parameters:
     # ---- model configuration (read-only) ---------------------------------
     config_file: ""            # model YAML (gears, material, bearings, ...); "" = built-in paper gearbox

@@ -6,7 +6,9 @@
 # Inputs:  gearbox/accel (SignalChunk), gearbox/tacho (SignalChunk, channel
 #          pinion_angle, if use_tacho), gearbox/description (latched: f_r1, teeth).
 # Outputs: gearbox/indicators (ConditionIndicators), /diagnostics (DiagnosticArray).
-gearbox_monitor:
+# /** matches the node in any namespace (a key "gearbox_monitor" would be ignored
+# silently under a namespace).
+/**:
   ros__parameters:
     channel: "sensor1_x"         # accelerometer channel to monitor
     window_duration: 1.0         # s, sliding analysis window (1 Hz frequency resolution)

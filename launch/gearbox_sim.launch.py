@@ -7,8 +7,10 @@ wheels). Examples::
     ros2 launch gearbox_sim_ros gearbox_sim.launch.py scenario_file:=/path/to/scenario.yaml
     ros2 launch gearbox_sim_ros gearbox_sim.launch.py params_file:=/path/to/my_params.yaml
 
-The parameter file's top-level key is the node name, ``gearbox_sim``; with a
-``namespace`` give a file whose key matches the namespaced node (or ``/**``).
+The package's parameter file has the top-level key ``/**``, so it applies to
+the node in any ``namespace``; a file of your own needs ``/**`` too (or the
+fully qualified node name, e.g. ``/line1/gearbox_sim``), else ROS ignores it
+silently.
 """
 
 # ruff: noqa: I001 - launch/ here is this folder to ruff, but the imports are the ROS packages
@@ -27,7 +29,7 @@ def generate_launch_description() -> LaunchDescription:
         DeclareLaunchArgument(
             "params_file",
             default_value=default_params,
-            description="parameter file of the node (gearbox_sim: ros__parameters: ...)",
+            description="parameter file of the node (/**: ros__parameters: ...)",
         ),
         DeclareLaunchArgument(
             "namespace", default_value="", description="namespace of the node and its topics"

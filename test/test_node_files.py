@@ -26,7 +26,9 @@ def test_launch_file_compiles_and_starts_the_node():
 
 def test_parameter_file_sets_every_parameter_to_its_default():
     data = yaml.safe_load((REPO / "config" / "gearbox_sim_node.yaml").read_text())
-    values = data["gearbox_sim"]["ros__parameters"]
+    # /** so that the file applies under any namespace
+    assert list(data) == ["/**"]
+    values = data["/**"]["ros__parameters"]
     declared = {p.name: p for p in node_parameters() + model_parameters(GearboxConfig())}
     assert set(values) == set(declared)
     for name, p in declared.items():
