@@ -36,6 +36,10 @@ GEARBOX_DESCRIPTION = "gearbox_sim_msgs/msg/GearboxDescription"
 
 LAYOUT_CHANNEL_MAJOR = 0  # SignalChunk.LAYOUT_CHANNEL_MAJOR
 
+#: how far (s of chunks) a slow reliable subscriber may lag behind by default; the
+#: node's history_duration parameter, and what bags record as the offered QoS depth
+STREAM_HISTORY = 5.0
+
 TACHO_CHANNELS = ("pinion_angle", "tacho")
 TACHO_UNITS = ("rad", "1")
 
@@ -43,6 +47,11 @@ TACHO_UNITS = ("rad", "1")
 def accel_frames(frame_prefix: str = "gearbox") -> tuple[str, ...]:
     """One frame per accelerometer, e.g. ``gearbox/sensor1``."""
     return tuple(f"{frame_prefix}/{name.rsplit('_', 1)[0]}" for name in ACCEL_CHANNELS)
+
+
+def stream_depth(chunk_duration: float, history_duration: float = STREAM_HISTORY) -> int:
+    """Keep-last depth of the signal topics: the chunks of ``history_duration`` s (>= 10)."""
+    return max(10, math.ceil(round(history_duration / chunk_duration, 9)))
 
 
 @dataclass(frozen=True)

@@ -160,6 +160,20 @@ def test_node_recording_equals_offline_generation(live_run):
     assert len(live["/gearbox/description"]) == 1
     # /diagnostics is recorded live only (it is about the live run; first one after 1 s)
     assert "/diagnostics" not in offline
+    # both record the QoS the node offers: 5 s of 0.1 s chunks (README), latched depth 1
+    for bag in (node_bag, root / "offline"):
+        qos = _offered_qos(bag)
+        assert [qos[t]["depth"] for t in SIGNAL_TOPICS] == [50, 50, 50], bag
+        assert qos["/gearbox/fault_state"]["durability"] == "transient_local"
+        assert qos["/gearbox/fault_state"]["depth"] == 1
+
+
+def _offered_qos(bag: Path) -> dict[str, dict]:
+    meta = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    return {
+        t["topic_metadata"]["name"]: t["topic_metadata"]["offered_qos_profiles"][0]
+        for t in meta["topics_with_message_count"]
+    }
 
 
 def test_graph_recorder_equals_offline_generation(live_run):
@@ -181,11 +195,7 @@ def test_graph_recorder_equals_offline_generation(live_run):
         for m in got:
             _same(m, by_index[m.first_sample_index], f"{topic}@{m.first_sample_index}")
     _same(_dedup(recorded["/gearbox/fault_state"])[0], offline["/gearbox/fault_state"][0], "fault")
-    meta = yaml.safe_load((rec_bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
-    qos = {
-        t["topic_metadata"]["name"]: t["topic_metadata"]["offered_qos_profiles"][0]
-        for t in meta["topics_with_message_count"]
-    }
+    qos = _offered_qos(rec_bag)
     assert qos["/gearbox/fault_state"]["durability"] == "transient_local"
     assert qos["/gearbox/accel"]["reliability"] == "reliable"
 

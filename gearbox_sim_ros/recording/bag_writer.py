@@ -44,13 +44,14 @@ from rosbags.rosbag2.enums import CompressionFormat, CompressionMode
 from rosbags.rosbag2.metadata import dump_qos_v9
 from rosbags.typesys.store import Typestore
 
-from ..stream import Publication
+from ..stream import Publication, stream_depth
 from .typestore import gearbox_typestore
 
 BAG_VERSION = 9
 CHUNK_BYTES = 64 * 1024  # close an MCAP chunk once it holds this many bytes
 FLUSH_INTERVAL = 1.0  # s of log time after which a pending chunk is closed anyway
-STREAM_DEPTH = 100  # history of the signal topics' offered QoS (10 s of 0.1 s chunks)
+# default offered QoS depth of the signal topics: what the node offers (5 s of 0.1 s chunks)
+STREAM_DEPTH = stream_depth(0.1)
 PART_PREFIX = ".part_"
 
 #: topics of the simulator that are published latched (transient local, depth 1)
@@ -85,21 +86,26 @@ QOS_PROFILES = {
 }
 
 
-def resolve_qos(topic: str, qos_profile: str | Qos | list[Qos] | None) -> list[Qos]:
+def resolve_qos(
+    topic: str, qos_profile: str | Qos | list[Qos] | None, depth: int = STREAM_DEPTH
+) -> list[Qos]:
     """Offered QoS for a topic: a profile name, Qos object(s), or the default.
 
     The default is latched for the simulator's fault state and description,
-    reliable volatile otherwise.
+    reliable volatile otherwise; ``depth`` is the history of the volatile ones.
     """
     if qos_profile is None:
         latched = topic.rstrip("/").endswith(LATCHED_SUFFIXES)
-        return [QOS_LATCHED if latched else QOS_RELIABLE]
+        qos_profile = "latched" if latched else "reliable"
     if isinstance(qos_profile, Qos):
         return [qos_profile]
     if isinstance(qos_profile, list):
         return list(qos_profile)
     try:
-        return [QOS_PROFILES[qos_profile]]
+        profile = QOS_PROFILES[qos_profile]
+        if profile.durability == QosDurability.VOLATILE:
+            profile = _qos(QosDurability.VOLATILE, profile.reliability, depth)
+        return [profile]
     except KeyError:
         raise ValueError(
             f"unknown QoS profile {qos_profile!r}: allowed {', '.join(QOS_PROFILES)}"
@@ -176,6 +182,8 @@ class BagRecorder:
         time (s), so slow topics reach the disk too.
     namespace : prefix for relative topic names (``gearbox/accel`` ->
         ``/gearbox/accel``).
+    stream_depth : the offered QoS depth recorded for volatile topics (the
+        publisher's keep-last history: the node's, by default for 0.1 s chunks).
     typestore : rosbags typestore (default: standard messages + gearbox_sim_msgs).
 
     Raises :class:`RecordingError` if the directory cannot be created.
@@ -193,7 +201,9 @@ class BagRecorder:
         flush_interval: float = FLUSH_INTERVAL,
         namespace: str = "/",
         typestore: Typestore | None = None,
+        stream_depth: int = STREAM_DEPTH,
     ) -> None:
+        self.stream_depth = int(stream_depth)
         if split_duration < 0 or split_size_bytes < 0:
             raise ValueError("split_duration (s) and split_size_bytes must be >= 0")
         if compression not in (None, "", "none", "zstd"):
@@ -406,7 +416,9 @@ class BagRecorder:
                 f"message type {type_name} of topic {name} is unknown to the typestore; "
                 "give its definition (msgdef) and RIHS01 hash"
             )
-        spec = _Topic(name, type_name, resolve_qos(name, qos_profile), msgdef, rihs01)
+        spec = _Topic(
+            name, type_name, resolve_qos(name, qos_profile, self.stream_depth), msgdef, rihs01
+        )
         try:
             self._connect(spec)
             self._topics[name] = spec

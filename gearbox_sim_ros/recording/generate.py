@@ -28,7 +28,7 @@ from .. import __version__
 from ..model.config import GearboxConfig
 from ..scenario import Scenario
 from ..session import SessionOptions, SimulationSession
-from ..stream import Publication
+from ..stream import Publication, stream_depth
 from .bag_writer import BagRecorder
 
 META_PREFIX = "gearbox_sim."
@@ -173,8 +173,9 @@ def generate_bag(
     done = 0
     interrupted = False
     with BagRecorder(
-        out, meta, split_duration, split_size_bytes, compression=compression, namespace=namespace
-    ) as bag:
+        out, meta, split_duration, split_size_bytes, compression=compression, namespace=namespace,
+        stream_depth=stream_depth(options.chunk_duration),
+    ) as bag:  # fmt: skip
         for log_ns, pubs in session_publications(session, steps):
             for pub in pubs:
                 bag.write(pub, log_ns)

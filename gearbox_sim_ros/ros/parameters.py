@@ -28,6 +28,7 @@ from rcl_interfaces.msg import (
 
 from ..model.config import GearboxConfig, Limit, validate
 from ..scenario import LIVE_PARAMETERS, apply_live_values, live_values
+from ..stream import STREAM_HISTORY
 
 _TYPES = {
     bool: ParameterType.PARAMETER_BOOL,
@@ -167,7 +168,7 @@ def node_parameters() -> list[NodeParameter]:
             read_only=True, low=0.0, high=3600.0,
         ),
         NodeParameter(
-            "history_duration", float, 5.0,
+            "history_duration", float, STREAM_HISTORY,
             "keep-last history of the stream topics (s of chunks)",
             read_only=True, low=0.1, high=600.0,
         ),

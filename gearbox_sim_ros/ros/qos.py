@@ -8,8 +8,6 @@ latched (transient local, depth 1) so late subscribers and recorders get them.
 
 from __future__ import annotations
 
-import math
-
 from rclpy.qos import (
     DurabilityPolicy,
     HistoryPolicy,
@@ -17,8 +15,10 @@ from rclpy.qos import (
     ReliabilityPolicy,
 )
 
+from ..stream import STREAM_HISTORY, stream_depth
 
-def stream_qos(chunk_duration: float, history_duration: float = 5.0) -> QoSProfile:
+
+def stream_qos(chunk_duration: float, history_duration: float = STREAM_HISTORY) -> QoSProfile:
     """Reliable, volatile, keep-last covering ``history_duration`` seconds of chunks.
 
     Parameters
@@ -26,10 +26,9 @@ def stream_qos(chunk_duration: float, history_duration: float = 5.0) -> QoSProfi
     chunk_duration : duration of one chunk (s).
     history_duration : how much data a slow subscriber may lag behind (s).
     """
-    depth = max(10, math.ceil(history_duration / chunk_duration))
     return QoSProfile(
         history=HistoryPolicy.KEEP_LAST,
-        depth=depth,
+        depth=stream_depth(chunk_duration, history_duration),
         reliability=ReliabilityPolicy.RELIABLE,
         durability=DurabilityPolicy.VOLATILE,
     )

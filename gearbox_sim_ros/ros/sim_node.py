@@ -138,6 +138,7 @@ class GearboxSimNode(Node):
         gearbox_typestore()
 
         stream = stream_qos(self.chunk_duration, float(node_values["history_duration"]))
+        self._stream_depth = stream.depth
         chunk_type = message_class(SIGNAL_CHUNK)
         self._publishers_by_topic = {
             TOPIC_ACCEL: self.create_publisher(chunk_type, TOPIC_ACCEL, stream),
@@ -381,6 +382,7 @@ class GearboxSimNode(Node):
                 metadata=metadata,
                 split_duration=float(value("record_split_duration")),
                 split_size_bytes=int(value("record_split_size_bytes")),
+                stream_depth=self._stream_depth,  # what the publishers offer
             )
         except OSError as error:  # RecordingError names the bag path and the cause
             self._recording_error = (
