@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 import yaml
 
+from gearbox_sim_ros.cli import main as gearbox_sim
 from gearbox_sim_ros.model.config import GearboxConfig, config_from_dict
 from gearbox_sim_ros.recording.generate import generate_bag
 from gearbox_sim_ros.recording.reading import read_custom_data, read_messages
@@ -128,9 +129,15 @@ def live_run(tmp_path_factory):
 
 
 def _offline_like(bag: Path, out: Path, chunks: int) -> dict[str, list]:
+    """``gearbox-sim generate`` of the live run: its config, and --start-ns for its stamps."""
     custom = read_custom_data(bag)
-    config = config_from_dict(yaml.safe_load(custom["gearbox_sim.config_yaml"]))
-    generate_bag(out, config, chunks * 0.1, start_ns=int(custom["gearbox_sim.start_ns"]))
+    config_file = out.with_suffix(".config.yaml")
+    config_file.write_text(custom["gearbox_sim.config_yaml"])
+    code = gearbox_sim([
+        "generate", "--config", str(config_file), "--duration", repr(chunks * 0.1),
+        "--start-ns", custom["gearbox_sim.start_ns"], "--out", str(out), "--quiet",
+    ])  # fmt: skip
+    assert code == 0
     return _by_topic(out)
 
 

@@ -29,8 +29,11 @@ def add_bag_options(parser: argparse.ArgumentParser) -> None:
         help="republish the fault state every this many seconds (0 = only on change)",
     )
     group.add_argument(
-        "--start-ns", type=int, default=0, help="stamp of sample 0 (ns since the epoch, default 0)"
-    )
+        "--start-ns", type=int, default=None, metavar="NS",
+        help="stamp of sample 0 (ns since the epoch); default: the wall-clock time when the "
+        "bag (each case's bag, in a sweep) starts, as a recording would. Give it for "
+        "reproducible stamps",
+    )  # fmt: skip
     group.add_argument("--split-duration", type=float, default=0.0, help="split files every S s")
     group.add_argument(
         "--split-size-mb", type=float, default=0.0, help="split files at this size (MB)"

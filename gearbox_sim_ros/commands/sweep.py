@@ -95,7 +95,7 @@ def run(args: argparse.Namespace) -> int:
             options=session_options(args), workers=args.workers,
             split_duration=args.split_duration, split_size_bytes=int(args.split_size_mb * 1e6),
             compression="zstd" if args.zstd else None, index_formats=formats,
-            progress=not args.no_progress, stop=lambda: bool(stop),
+            progress=not args.no_progress, stop=lambda: bool(stop), start_ns=args.start_ns,
         )  # fmt: skip
     failed = result.failed
     print(

@@ -18,6 +18,7 @@ import math
 import platform
 import signal
 import threading
+import time
 from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -140,7 +141,7 @@ def generate_bag(
     config: GearboxConfig,
     duration: float,
     *,
-    start_ns: int = 0,
+    start_ns: int | None = None,
     options: SessionOptions | None = None,
     scenario: Scenario | None = None,
     scenario_text: str | None = None,
@@ -155,13 +156,16 @@ def generate_bag(
     """Simulate ``duration`` seconds and write them as a bag at ``out``.
 
     The number of chunks is ``ceil(duration / chunk_duration)``; sample 0 is
-    stamped ``start_ns``. ``stop`` is polled between chunks (a true value ends
+    stamped ``start_ns`` (default: the wall-clock time now, as a recording
+    started now would be). ``stop`` is polled between chunks (a true value ends
     the run early, the bag is still closed properly); ``progress(done, total)``
     is called after each chunk. Raises :class:`RecordingError` on write failures.
     """
     if not duration > 0 or not math.isfinite(duration):
         raise ValueError(f"duration = {duration!r} s must be > 0")
     options = options or SessionOptions()
+    if start_ns is None:
+        start_ns = time.time_ns()
     session = SimulationSession(config, start_ns=start_ns, options=options)
     if scenario is not None:
         session.load_scenario(scenario)

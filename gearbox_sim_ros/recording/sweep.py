@@ -178,7 +178,7 @@ def run_case(job: dict[str, Any]) -> dict[str, Any]:
         config = case_config(base, case)
         scenario = parse_scenario(case.scenario, config) if case.scenario else None
         result = generate_bag(
-            path, config, case.duration or job["duration"],
+            path, config, case.duration or job["duration"], start_ns=job.get("start_ns"),
             options=SessionOptions(**job["options"]), scenario=scenario,
             scenario_text=yaml.safe_dump(case.scenario) if case.scenario else None,
             split_duration=job["split_duration"], split_size_bytes=job["split_size_bytes"],
@@ -281,8 +281,12 @@ def run_sweep(
     index_formats: Sequence[str] = ("json", "csv"),
     progress: bool = True,
     stop: Callable[[], bool] | None = None,
+    start_ns: int | None = None,
 ) -> SweepResult:
     """Run the cases not yet complete in ``out`` over ``workers`` processes.
+
+    ``start_ns`` stamps sample 0 of every case; None stamps each case from the
+    wall-clock time at which its generation starts.
 
     ``stop`` is polled while waiting: when true, running cases finish their
     current chunk and close their bags (marked ``interrupted``), the rest are
@@ -333,6 +337,7 @@ def run_sweep(
                 "split_duration": split_duration,
                 "split_size_bytes": split_size_bytes,
                 "compression": compression,
+                "start_ns": start_ns,
             }  # fmt: skip
             for case in todo
         ]
