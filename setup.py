@@ -32,7 +32,8 @@ setup(
     entry_points={
         "console_scripts": [
             "gearbox-sim = gearbox_sim_ros.cli:main",
-            "gearbox_sim_node = gearbox_sim_ros.ros.sim_node:main",
+            # a light module first: SIGINT/SIGTERM during the imports end it cleanly
+            "gearbox_sim_node = gearbox_sim_ros.ros.shutdown:run_sim_node",
             "gearbox_monitor_node = gearbox_sim_ros.ros.monitor_node:main",
             "gearbox-ros = gearbox_sim_ros.ros.client:main",
             "gearbox_recorder = gearbox_sim_ros.ros.recorder:main",

@@ -30,6 +30,7 @@ import numpy as np
 
 from ..analysis import amplitude_at, envelope_spectrum
 from ..ros.environment import ros_environment
+from ..ros.shutdown import ignore_stop_signals, interrupt_on_stop_signals
 
 PAPER_SPALL = {"spall_length_mm": 2.0, "spall_width_mm": 20.0, "spall_depth_mm": 1.0}
 CHANNEL = "sensor1_x"
@@ -90,11 +91,16 @@ def run(args: argparse.Namespace) -> int:
     command = [str(node_exe), "--ros-args", "--params-file", str(params)]
     print(f"[demo] ROS_DOMAIN_ID={env['ROS_DOMAIN_ID']}; starting: {' '.join(command)}")
     t_start = time.monotonic()
+    interrupt_on_stop_signals()  # SIGINT and SIGTERM: stop the node, exit 0
     with open(log_path, "w") as log:
         proc = subprocess.Popen(command, env=env, stdout=log, stderr=subprocess.STDOUT)
     try:
         return _demo(args, proc, out, t_start)
+    except KeyboardInterrupt as stop:
+        print(f"[demo] {stop or 'interrupted'}: stopping")
+        return 0
     finally:
+        ignore_stop_signals()
         if proc.poll() is None:
             proc.send_signal(signal.SIGINT)
             try:
@@ -111,10 +117,12 @@ def run(args: argparse.Namespace) -> int:
 def _demo(args: argparse.Namespace, proc: subprocess.Popen, out: Path, t_start: float) -> int:
     # imported here: the other gearbox-sim subcommands work without ROS
     import rclpy
+    from rclpy.signals import SignalHandlerOptions
 
     from ..ros.client import NodeClient, TopicMonitor, format_snapshot
 
-    rclpy.init()
+    # no rclpy handlers: ours (run) end the demo cleanly on SIGINT and SIGTERM
+    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
     node = rclpy.create_node(f"gearbox_sim_demo_{os.getpid()}")
     try:
         keep = max(args.healthy, args.faulty) + 1.0

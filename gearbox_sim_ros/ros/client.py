@@ -49,12 +49,15 @@ from rcl_interfaces.srv import (
     ListParameters,
     SetParametersAtomically,
 )
+from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
 from std_srvs.srv import Trigger
 
 from ..stream import TOPIC_ACCEL, TOPIC_DESCRIPTION, TOPIC_FAULT, TOPIC_MESH, TOPIC_TACHO
 from .convert import time_to_ns
 from .qos import diagnostics_qos, latched_qos, stream_qos
+from .shutdown import ignore_stop_signals, interrupt_on_stop_signals
 
 DEFAULT_NODE = "/gearbox_sim"
 
@@ -543,11 +546,13 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point ``gearbox-ros``."""
+    """Entry point ``gearbox-ros``; SIGINT and SIGTERM end it with exit code 0."""
     args = build_parser().parse_args(argv)
-    rclpy.init()
-    node = rclpy.create_node(f"gearbox_ros_client_{os.getpid()}")
+    interrupt_on_stop_signals()
+    node = None
     try:
+        rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
+        node = rclpy.create_node(f"gearbox_ros_client_{os.getpid()}")
         if args.command in ("summary", "echo"):
             return {"summary": _cmd_summary, "echo": _cmd_echo}[args.command](node, args)
         client = NodeClient(node, args.node, args.timeout)
@@ -562,10 +567,12 @@ def main(argv: list[str] | None = None) -> int:
     except OSError as error:
         print(f"gearbox-ros {args.command}: {error}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        return 0
+    except (KeyboardInterrupt, ExternalShutdownException):
+        return 0  # SIGINT or SIGTERM: asked to stop, not a failure
     finally:
-        node.destroy_node()
+        ignore_stop_signals()
+        if node is not None:
+            node.destroy_node()
         rclpy.try_shutdown()
 
 

@@ -77,6 +77,7 @@ from .parameters import (
     node_parameters,
 )
 from .qos import clock_qos, diagnostics_qos, latched_qos, stream_qos
+from .shutdown import stop_requested
 
 NODE_NAME = "gearbox_sim"
 DIAGNOSTICS_TYPE = "diagnostic_msgs/msg/DiagnosticArray"
@@ -598,7 +599,6 @@ class GearboxSimNode(Node):
 def main(args: list[str] | None = None) -> int:
     """Entry point ``gearbox_sim_node``: run until SIGINT or SIGTERM, then exit 0."""
     # our own handlers: stop the simulation thread and close the bag before rclpy shuts down
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     stop = threading.Event()
 
     def on_signal(signum: int, frame: Any) -> None:
@@ -606,6 +606,9 @@ def main(args: list[str] | None = None) -> int:
 
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
+    if stop_requested():  # a signal while the entry point was importing us
+        return 0
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     try:
         node = GearboxSimNode()
     except Exception as error:  # noqa: BLE001 - invalid start parameters: say why, exit 2
