@@ -46,7 +46,9 @@
     noise_std: 0.0             # m/s^2, accelerometer noise (live)
     chunk_duration: 0.1        # s per published chunk (read-only): 5120 samples at 51.2 kHz
     warmup: 0.1                # s simulated and discarded before sample 0 (read-only)
-    frame_prefix: "gearbox"    # frames gearbox/sensor1, gearbox/sensor2, gearbox/pinion (read-only)
+    frame_prefix: ""           # root frame (read-only); "" = from the namespace: gearbox in /,
+                               # line1/gearbox in /line1 (frames <prefix>/sensor1, .../pinion;
+                               # their static transforms on /tf_static)
 
     # ---- pacing and topics (read-only) -----------------------------------
     rate_factor: 1.0           # simulated s per wall-clock s; 1 = real time, 0 = as fast as

@@ -13,6 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+from .frames import tf_static_publication
 from .model.config import ConfigError, GearboxConfig
 from .model.simulator import GearboxSimulator
 from .scenario import Scenario, apply_live_values
@@ -33,7 +34,7 @@ class SessionOptions:
 
     chunk_duration: float = 0.1  # s
     fault_period: float = 1.0  # s between repeats of the fault state (0 = only on change)
-    frame_prefix: str = "gearbox"
+    frame_prefix: str = "gearbox"  # root frame; the node derives it from its namespace
     warmup: float = 0.1  # s simulated and discarded before sample 0
 
     def __post_init__(self) -> None:
@@ -161,13 +162,21 @@ class SimulationSession:
         """The gearbox description, published once at the start (latched)."""
         return description_publication(self.config, self.start_ns, self.options.frame_prefix)
 
-    def initial_publications(self) -> list[Publication]:
-        """Description and current fault state: what labels a bag started mid-run.
+    def tf_static_publication(self) -> Publication:
+        """The static transforms of the gearbox's frames (latched on ``/tf_static``)."""
+        return tf_static_publication(self.config, self.start_ns, self.options.frame_prefix)
 
-        A run itself publishes the description and then the steps; the first
-        step begins with the fault state.
+    def start_publications(self) -> list[Publication]:
+        """What a run publishes once before its first step: description, static frames."""
+        return [self.description_publication(), self.tf_static_publication()]
+
+    def initial_publications(self) -> list[Publication]:
+        """Description, static frames and current fault state: what a bag started mid-run needs.
+
+        A run itself publishes :meth:`start_publications` and then the steps;
+        the first step begins with the fault state.
         """
-        return [self.description_publication(), self.fault_state_publication()]
+        return [*self.start_publications(), self.fault_state_publication()]
 
     def fault_state_publication(self) -> Publication:
         return fault_publication(self.config, self._label, self.options.frame_prefix)

@@ -17,7 +17,6 @@ REPO="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 VENV="${VENV:-$REPO/.venv}"
 PYTHON="${PYTHON:-}"
 MSG_PKG="$REPO/msg_defs/gearbox_sim_msgs"
-BUILD_DIR="$REPO/build/gearbox_sim_msgs"
 T0=$SECONDS
 
 log() { printf '[setup %3ds] %s\n' "$((SECONDS - T0))" "$*"; }
@@ -78,7 +77,7 @@ if stamp_ok deps "$DEPS_KEY"; then
   log "pinned dependencies: up to date"
 else
   log "installing pinned dependencies (requirements.txt, requirements-dev.txt) ..."
-  rm -f "$VENV/.stamp-deps" "$VENV/.stamp-msgs" "$VENV/.stamp-pkg"
+  rm -f "$VENV/.stamp-deps" "$VENV"/.stamp-msgs* "$VENV/.stamp-pkg"
   "$VPY" -m pip install --disable-pip-version-check -q \
     -r "$REPO/requirements.txt" -r "$REPO/requirements-dev.txt"
   stamp_set deps "$DEPS_KEY"
@@ -90,36 +89,52 @@ export AMENT_PREFIX_PATH="$VENV"
 export CMAKE_PREFIX_PATH="$VENV"
 export RMW_IMPLEMENTATION="${RMW_IMPLEMENTATION:-rmw_fastrtps_cpp}"
 
-MSGS_KEY="$DEPS_KEY-$(hash_inputs msg_defs/gearbox_sim_msgs/package.xml msg_defs/gearbox_sim_msgs/CMakeLists.txt msg_defs/gearbox_sim_msgs/msg msg_defs/gearbox_sim_msgs/srv)"
-if stamp_ok msgs "$MSGS_KEY" && [[ -f "$VENV/share/gearbox_sim_msgs/package.xml" ]]; then
-  log "gearbox_sim_msgs: up to date"
-else
-  log "gearbox_sim_msgs: configuring, building and installing into $VENV (about 25 s) ..."
-  rm -f "$VENV/.stamp-msgs"
-  rm -rf "$BUILD_DIR"
-  mkdir -p "$BUILD_DIR"
-  if ! cmake -S "$MSG_PKG" -B "$BUILD_DIR" \
+# build_interfaces NAME SOURCE_DIR KEY: configure, build and install an ament_cmake
+# interface package into $VENV (skipped while the stamp file matches KEY)
+build_interfaces() {
+  local name="$1" src="$2" key="$3" build="$REPO/build/$1"
+  if stamp_ok "msgs-$name" "$key" && [[ -f "$VENV/share/$name/package.xml" ]]; then
+    log "$name: up to date"
+    return
+  fi
+  log "$name: configuring, building and installing into $VENV (about 25 s) ..."
+  rm -f "$VENV/.stamp-msgs-$name"
+  rm -rf "$build"
+  mkdir -p "$build"
+  if ! cmake -S "$src" -B "$build" \
         -DCMAKE_INSTALL_PREFIX="$VENV" \
         -DCMAKE_PREFIX_PATH="$VENV" \
         -DPython3_EXECUTABLE="$VPY" \
         -DPython3_FIND_VIRTUALENV=ONLY \
         -DCMAKE_BUILD_TYPE=Release \
-        -DBUILD_TESTING=OFF > "$BUILD_DIR/configure.log" 2>&1; then
-    tail -40 "$BUILD_DIR/configure.log" >&2
-    die "cmake configure of gearbox_sim_msgs failed (full log: $BUILD_DIR/configure.log)"
+        -DBUILD_TESTING=OFF > "$build/configure.log" 2>&1; then
+    tail -40 "$build/configure.log" >&2
+    die "cmake configure of $name failed (full log: $build/configure.log)"
   fi
-  grep 'gearbox_sim_msgs: replaced' "$BUILD_DIR/configure.log" | sed 's/^-- /[setup]   /' || true
-  if ! cmake --build "$BUILD_DIR" -j "$(nproc 2>/dev/null || echo 2)" > "$BUILD_DIR/build.log" 2>&1; then
-    tail -40 "$BUILD_DIR/build.log" >&2
-    die "build of gearbox_sim_msgs failed (full log: $BUILD_DIR/build.log)"
+  grep "$name: replaced" "$build/configure.log" | sed 's/^-- /[setup]   /' || true
+  if ! cmake --build "$build" -j "$(nproc 2>/dev/null || echo 2)" > "$build/build.log" 2>&1; then
+    tail -40 "$build/build.log" >&2
+    die "build of $name failed (full log: $build/build.log)"
   fi
-  if ! cmake --install "$BUILD_DIR" > "$BUILD_DIR/install.log" 2>&1; then
-    tail -40 "$BUILD_DIR/install.log" >&2
-    die "install of gearbox_sim_msgs failed (full log: $BUILD_DIR/install.log)"
+  if ! cmake --install "$build" > "$build/install.log" 2>&1; then
+    tail -40 "$build/install.log" >&2
+    die "install of $name failed (full log: $build/install.log)"
   fi
-  stamp_set msgs "$MSGS_KEY"
-  log "gearbox_sim_msgs: installed"
+  stamp_set "msgs-$name" "$key"
+  log "$name: installed"
+}
+
+# tf2_msgs (TFMessage, for /tf_static): the registry has no wheel of it, so a
+# stand-in with the standard definition is built, unless a real one is installed
+TF2_SRC=scripts/tf2_msgs_standin
+TF2_KEY="$DEPS_KEY-$(hash_inputs "$TF2_SRC")"
+if [[ -f "$VENV/share/tf2_msgs/package.xml" && ! -f "$VENV/.stamp-msgs-tf2_msgs" ]]; then
+  log "tf2_msgs: installed in $VENV (not the stand-in): using it"
+else
+  build_interfaces tf2_msgs "$REPO/$TF2_SRC" "$TF2_KEY"
 fi
+MSGS_KEY="$DEPS_KEY-$(hash_inputs msg_defs/gearbox_sim_msgs/package.xml msg_defs/gearbox_sim_msgs/CMakeLists.txt msg_defs/gearbox_sim_msgs/msg msg_defs/gearbox_sim_msgs/srv)"
+build_interfaces gearbox_sim_msgs "$MSG_PKG" "$MSGS_KEY"
 
 # --- 3. this package (ament_python), not editable -----------------------------
 # Not editable: an editable install does not install data_files (package.xml,
@@ -151,9 +166,9 @@ else
 fi
 
 # --- 4. verify --------------------------------------------------------------
-if ! "$VPY" -c 'import rclpy; from gearbox_sim_msgs.msg import SignalChunk; from gearbox_sim_msgs.srv import LoadScenario' ; then
-  rm -f "$VENV/.stamp-msgs" "$VENV/.stamp-pkg"
+if ! "$VPY" -c 'import rclpy; from gearbox_sim_msgs.msg import SignalChunk; from gearbox_sim_msgs.srv import LoadScenario; from tf2_msgs.msg import TFMessage' ; then
+  rm -f "$VENV"/.stamp-msgs* "$VENV/.stamp-pkg"
   die "verification failed: cannot import rclpy / gearbox_sim_msgs in $VENV (re-run to rebuild)"
 fi
-log "verified: rclpy and gearbox_sim_msgs import in $VENV"
+log "verified: rclpy, gearbox_sim_msgs and tf2_msgs import in $VENV"
 log "done. Use it with:  source scripts/env.sh"

@@ -10,6 +10,7 @@ must be mapped by the repository's rosdep YAML.
 from __future__ import annotations
 
 import ast
+import re
 import sys
 import sysconfig
 import xml.etree.ElementTree as ET
@@ -33,12 +34,15 @@ PYTHON_KEYS = {
 }
 #: keys rosdistro does not have: the repository's rosdep YAML maps them (to pip)
 LOCAL_KEYS = {"python3-mcap-pip": "mcap"}
+INTERFACE_TYPE = re.compile(r"([a-z][a-z0-9_]*)/(?:msg|srv|action)/[A-Z][A-Za-z0-9]*")
 #: ROS packages the code imports that have no wheel on these machines
 ROS_WITHOUT_WHEELS = {"launch", "launch_ros"}
 
 
 def _imported_modules(path: Path) -> set[str]:
-    """Top-level names of the absolute imports in one file."""
+    """Top-level names of the absolute imports in one file, and of the interface
+    packages named in type strings (``"geometry_msgs/msg/Vector3"``): messages are
+    also built from their type name (``importlib`` at run time, or rosbags)."""
     tree = ast.parse(path.read_text(), str(path))
     names: set[str] = set()
     for node in ast.walk(tree):
@@ -46,6 +50,10 @@ def _imported_modules(path: Path) -> set[str]:
             names.update(alias.name.split(".")[0] for alias in node.names)
         elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
             names.add(node.module.split(".")[0])
+        elif isinstance(node, ast.Constant) and isinstance(node.value, str):
+            match = INTERFACE_TYPE.fullmatch(node.value)
+            if match:
+                names.add(match.group(1))
     return names
 
 
@@ -88,7 +96,7 @@ def test_exec_depends_are_exactly_the_imports_of_the_installed_code():
     assert sorted(required - declared) == [], "imported but not declared in package.xml"
     assert sorted(declared - required) == [], "declared in package.xml but never imported"
     # the launch file's packages and the once missing ones are among them
-    assert {"launch", "launch_ros", "rcl_interfaces", "python3-numba"} <= declared
+    assert {"launch", "launch_ros", "rcl_interfaces", "python3-numba", "tf2_msgs"} <= declared
 
 
 def test_keys_without_rosdistro_entry_are_in_the_repository_rosdep_yaml():

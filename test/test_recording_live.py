@@ -165,6 +165,11 @@ def test_node_recording_equals_offline_generation(live_run):
             _same(a, b, f"{topic}[{i}]")
         assert len(_dedup(live[topic])) == 1
     assert len(live["/gearbox/description"]) == 1
+    # the static frames, once, the same from rclpy (live) and rosbags (offline)
+    assert len(live["/tf_static"]) == len(offline["/tf_static"]) == 1
+    assert _transforms(live["/tf_static"][0]) == _transforms(offline["/tf_static"][0])
+    assert {c for _, c, _, _ in _transforms(live["/tf_static"][0])} >= {
+        "gearbox/sensor1", "gearbox/sensor2", "gearbox/shaft1", "gearbox/shaft2"}
     # /diagnostics is recorded live only (it is about the live run; first one after 1 s)
     assert "/diagnostics" not in offline
     # both record the QoS the node offers: 5 s of 0.1 s chunks (README), latched depth 1
@@ -173,6 +178,15 @@ def test_node_recording_equals_offline_generation(live_run):
         assert [qos[t]["depth"] for t in SIGNAL_TOPICS] == [50, 50, 50], bag
         assert qos["/gearbox/fault_state"]["durability"] == "transient_local"
         assert qos["/gearbox/fault_state"]["depth"] == 1
+
+
+def _transforms(msg) -> list[tuple]:  # noqa: ANN001
+    return [
+        (t.header.frame_id, t.child_frame_id, _stamp(t.header),
+         (t.transform.translation.x, t.transform.translation.y, t.transform.translation.z,
+          t.transform.rotation.w))
+        for t in msg.transforms
+    ]  # fmt: skip
 
 
 def _offered_qos(bag: Path) -> dict[str, dict]:

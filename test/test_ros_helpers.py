@@ -63,9 +63,18 @@ def test_stamps_are_exact_in_ns():
 
 def test_publications_become_messages():
     session = SimulationSession(GearboxConfig(), start_ns=1_700_000_000_123_456_789)
-    description, fault = (to_message(p) for p in session.initial_publications())
+    description, tf, fault = (to_message(p) for p in session.initial_publications())
     assert description.pinion_teeth == 25 and description.sample_rate == 51200.0
     assert fault.label == "healthy" and fault.id == 0
+    # the static frames: the gear shaft one centre distance m (z1 + z2) / 2 = 117 mm away
+    frames = {t.child_frame_id: t for t in tf.transforms}
+    names = ("shaft1", "shaft2", "pinion", "gear", "sensor1", "sensor2")
+    assert set(frames) == {f"gearbox/{n}" for n in names}
+    assert all(t.header.frame_id == "gearbox" for t in tf.transforms)
+    assert time_to_ns(tf.transforms[0].header.stamp) == session.start_ns
+    assert frames["gearbox/shaft2"].transform.translation.y == pytest.approx(0.117)
+    assert frames["gearbox/sensor2"].transform.translation.z == pytest.approx(0.05)  # span / 2
+    assert frames["gearbox/sensor1"].transform.rotation.w == 1.0
     session.step()
     pubs = session.step()
     accel = to_message(pubs[0])

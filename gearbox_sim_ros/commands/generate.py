@@ -8,6 +8,7 @@ import sys
 import time
 from pathlib import Path
 
+from ..frames import namespace_frame_prefix
 from ..model.config import ConfigError
 from ..recording.bag_writer import RecordingError
 from ..recording.generate import generate_bag, graceful_stop
@@ -42,6 +43,11 @@ def add_bag_options(parser: argparse.ArgumentParser) -> None:
     group.add_argument(
         "--namespace", default="/", help="namespace of the topics (default /: /gearbox/accel)"
     )
+    group.add_argument(
+        "--frame-prefix", default="", metavar="PREFIX",
+        help="prefix of the frame ids (default: from the namespace, as the node does: "
+        "gearbox in /, line1/gearbox in /line1)",
+    )  # fmt: skip
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -63,7 +69,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def session_options(args: argparse.Namespace) -> SessionOptions:
-    return SessionOptions(chunk_duration=args.chunk_duration, fault_period=args.fault_period)
+    return SessionOptions(
+        chunk_duration=args.chunk_duration, fault_period=args.fault_period,
+        frame_prefix=args.frame_prefix or namespace_frame_prefix(args.namespace),
+    )  # fmt: skip
 
 
 def run(args: argparse.Namespace) -> int:

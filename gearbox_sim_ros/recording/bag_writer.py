@@ -55,7 +55,7 @@ STREAM_DEPTH = stream_depth(0.1)
 PART_PREFIX = ".part_"
 
 #: topics of the simulator that are published latched (transient local, depth 1)
-LATCHED_SUFFIXES = ("gearbox/fault_state", "gearbox/description")
+LATCHED_SUFFIXES = ("gearbox/fault_state", "gearbox/description", "/tf_static")
 
 
 class RecordingError(OSError):
@@ -574,13 +574,21 @@ def _time(store: Typestore, stamp_ns: int) -> Any:
 
 
 def build_message(type_name: str, fields: Mapping[str, Any], store: Typestore) -> Any:
-    """A rosbags message object from a Publication's field dict."""
-    values = dict(fields)
+    """A rosbags message object from a Publication's field dict.
+
+    A nested message is a dict with its type name under ``"_type"`` (also in lists).
+    """
+    values = {k: v for k, v in fields.items() if k != "_type"}
     header = values.get("header")
     if isinstance(header, Mapping):
         values["header"] = store.types["std_msgs/msg/Header"](
             stamp=_time(store, header["stamp_ns"]), frame_id=header["frame_id"]
         )
+    for name, value in values.items():
+        if isinstance(value, Mapping) and "_type" in value:
+            values[name] = build_message(value["_type"], value, store)
+        elif isinstance(value, list) and value and isinstance(value[0], Mapping):
+            values[name] = [build_message(v["_type"], v, store) for v in value]
     return store.types[type_name](**values)
 
 

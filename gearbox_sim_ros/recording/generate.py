@@ -92,11 +92,11 @@ class GenerateResult:
 def session_publications(
     session: SimulationSession, steps: int
 ) -> Iterator[tuple[int, list[Publication]]]:
-    """(log time in ns, publications) of each step, the description before the first."""
+    """(log time in ns, publications) of each step; description and frames before the first."""
     for i in range(steps):
         pubs = session.step()
         if i == 0:
-            pubs = [session.description_publication(), *pubs]
+            pubs = [*session.start_publications(), *pubs]
         yield pubs[-1].stamp_ns, pubs
 
 

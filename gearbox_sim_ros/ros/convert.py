@@ -58,13 +58,23 @@ def _value(value: Any) -> Any:
     return value
 
 
-def to_message(publication: Publication) -> Any:
-    """Build the rclpy message of one publication."""
-    msg = message_class(publication.type_name)()
-    for name, value in publication.fields.items():
+def _build(type_name: str, fields: dict[str, Any]) -> Any:
+    msg = message_class(type_name)()
+    for name, value in fields.items():
+        if name == "_type":
+            continue
         if name == "header":
             msg.header.stamp = time_from_ns(value["stamp_ns"])
             msg.header.frame_id = value["frame_id"]
+        elif isinstance(value, dict) and "_type" in value:  # a nested message
+            setattr(msg, name, _build(value["_type"], value))
+        elif isinstance(value, list) and value and isinstance(value[0], dict):
+            setattr(msg, name, [_build(v["_type"], v) for v in value])
         else:
             setattr(msg, name, _value(value))
     return msg
+
+
+def to_message(publication: Publication) -> Any:
+    """Build the rclpy message of one publication (nested messages: dicts with ``_type``)."""
+    return _build(publication.type_name, publication.fields)

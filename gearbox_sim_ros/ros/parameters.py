@@ -188,8 +188,10 @@ def node_parameters() -> list[NodeParameter]:
             read_only=True, low=0.0, high=10.0,
         ),
         NodeParameter(
-            "frame_prefix", str, "gearbox",
-            "prefix of the frame ids (gearbox/sensor1, gearbox/pinion, ...)", read_only=True,
+            "frame_prefix", str, "",
+            "root frame, prefix of the frame ids (<prefix>/sensor1, <prefix>/pinion, ...); "
+            "empty = from the namespace: gearbox in /, line1/gearbox in /line1",
+            read_only=True,
         ),
         NodeParameter(
             "config_file", str, "",

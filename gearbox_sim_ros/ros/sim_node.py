@@ -47,8 +47,10 @@ from rclpy.serialization import serialize_message
 from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock
 from std_srvs.srv import Trigger
+from tf2_msgs.msg import TFMessage
 
 from .. import __version__
+from ..frames import TOPIC_TF_STATIC, namespace_frame_prefix
 from ..model.config import ConfigError, load_config
 from ..model.simulator import GearboxSimulator
 from ..recording.bag_writer import BagRecorder, RecordingError
@@ -120,7 +122,8 @@ class GearboxSimNode(Node):
         options = SessionOptions(
             chunk_duration=self.chunk_duration,
             fault_period=float(node_values["fault_period"]),
-            frame_prefix=str(node_values["frame_prefix"]),
+            frame_prefix=str(node_values["frame_prefix"])
+            or namespace_frame_prefix(self.get_namespace()),
             warmup=float(node_values["warmup"]),
         )
         self._rate_factor = float(node_values["rate_factor"])
@@ -151,6 +154,8 @@ class GearboxSimNode(Node):
             TOPIC_DESCRIPTION: self.create_publisher(
                 message_class(GEARBOX_DESCRIPTION), TOPIC_DESCRIPTION, latched_qos()
             ),
+            # as tf2's StaticTransformBroadcaster: latched, one message with every frame
+            TOPIC_TF_STATIC: self.create_publisher(TFMessage, TOPIC_TF_STATIC, latched_qos()),
         }
         self._diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", diagnostics_qos())
         # anything but real time: consumers follow the simulated time through /clock
@@ -182,7 +187,7 @@ class GearboxSimNode(Node):
         )
         # messages to publish before the next chunk (description after a reset)
         with self._lock:
-            self._outbox: list[Publication] = [self.session.description_publication()]
+            self._outbox: list[Publication] = self.session.start_publications()
 
         if node_values["scenario_file"]:
             scenario = load_scenario(path=node_values["scenario_file"], config=config)
@@ -276,8 +281,8 @@ class GearboxSimNode(Node):
             self._schedule.restart(time.monotonic_ns())
             self.session.start_ns = time.time_ns()  # stamps restart from now with sample 0
             self.session.reset()
-            # the description carries the new start stamp
-            self._outbox.append(self.session.description_publication())
+            # the description (and the frames) carry the new start stamp
+            self._outbox.extend(self.session.start_publications())
             label = self.session.fault_label.label
         self._sync_parameters()
         response.success = True
