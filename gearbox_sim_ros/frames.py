@@ -90,10 +90,10 @@ def tf_static_publication(config: GearboxConfig, stamp_ns: int, frame_prefix: st
                     "_type": "geometry_msgs/msg/Vector3",
                     **dict(zip("xyz", map(float, f.translation), strict=True)),
                 },
-                "rotation": {
+                "rotation": {  # the root's orientation
                     "_type": "geometry_msgs/msg/Quaternion",
-                    "x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0,
-                },  # fmt: skip
+                    **dict(zip("xyzw", (0.0, 0.0, 0.0, 1.0), strict=True)),
+                },
             },
         }
         for f in static_frames(config, frame_prefix)

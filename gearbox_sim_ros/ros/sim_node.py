@@ -80,6 +80,7 @@ from .parameters import (
 )
 from .qos import clock_qos, diagnostics_qos, latched_qos, stream_qos
 from .shutdown import stop_requested
+from .sim_clock import ClockWaitInterrupted, ExternalClock, check_sim_time
 
 NODE_NAME = "gearbox_sim"
 DIAGNOSTICS_TYPE = "diagnostic_msgs/msg/DiagnosticArray"
@@ -103,7 +104,7 @@ class GearboxSimNode(Node):
     parameters given at start are invalid.
     """
 
-    def __init__(self, **kwargs: Any) -> None:
+    def __init__(self, interrupted: threading.Event | None = None, **kwargs: Any) -> None:
         super().__init__(NODE_NAME, **kwargs)
         # lock order: _lock (session, schedule, outbox) before _rec_lock (recorder), never
         # the reverse; _lock is re-entrant because a parameter set may start a recording
@@ -127,6 +128,10 @@ class GearboxSimNode(Node):
             warmup=float(node_values["warmup"]),
         )
         self._rate_factor = float(node_values["rate_factor"])
+        # use_sim_time (declared by rclpy): follow an external /clock (sim_clock.py)
+        use_sim_time = bool(self.get_parameter("use_sim_time").value)
+        check_sim_time(use_sim_time, self._rate_factor)
+        self._sim_clock = ExternalClock(self, self._stop) if use_sim_time else None
         self._diag_period = float(node_values["diagnostics_period"])
         # built first (~2 s with a warm numba cache): sample 0 is "now" only after that
         simulator = GearboxSimulator(config, warmup=options.warmup)
@@ -181,9 +186,14 @@ class GearboxSimNode(Node):
 
         # Sample 0 is acquired "now": as late as possible, so the first chunk is not due
         # before the node can publish it (nothing above may need the session).
+        if self._sim_clock is not None:
+            self.get_logger().info("use_sim_time: sample 0 is the first /clock time, waiting")
+            start_ns = self._sim_clock.wait_first(self, interrupted)
+        else:
+            start_ns = time.time_ns()
         self._schedule.restart(time.monotonic_ns())
         self.session = SimulationSession(
-            config, start_ns=time.time_ns(), options=options, simulator=simulator
+            config, start_ns=start_ns, options=options, simulator=simulator
         )
         # messages to publish before the next chunk (description after a reset)
         with self._lock:
@@ -279,7 +289,9 @@ class GearboxSimNode(Node):
     def _reset_callback(self, request: Trigger.Request, response: Trigger.Response) -> Any:
         with self._lock:
             self._schedule.restart(time.monotonic_ns())
-            self.session.start_ns = time.time_ns()  # stamps restart from now with sample 0
+            # stamps restart from now with sample 0 (the /clock's now with use_sim_time)
+            now = self._sim_clock.now_ns() if self._sim_clock is not None else None
+            self.session.start_ns = time.time_ns() if now is None else now
             self.session.reset()
             # the description (and the frames) carry the new start stamp
             self._outbox.extend(self.session.start_publications())
@@ -504,7 +516,12 @@ class GearboxSimNode(Node):
                 self._sync_guard.trigger()  # parameters follow scenario changes
             messages = [(pub, to_message(pub)) for pub in pubs]
             lateness = None
-            if deadline is not None:
+            if self._sim_clock is not None:  # due when /clock has passed its last sample
+                lag = self._sim_clock.wait_until(clock_ns)
+                if lag is None:
+                    break
+                lateness = lag / 1e9
+            elif deadline is not None:
                 wait = (deadline - time.monotonic_ns()) / 1e9
                 if wait > 0 and self._stop.wait(wait):
                     break
@@ -548,7 +565,9 @@ class GearboxSimNode(Node):
         paced = schedule.paced
         level = DiagnosticStatus.OK
         message = (
-            "running in real time"
+            "following /clock (use_sim_time)"
+            if self._sim_clock is not None
+            else "running in real time"
             if self._rate_factor == 1.0
             else (f"running at {self._rate_factor:g} x real time" if paced else "running unpaced")
         )
@@ -597,6 +616,8 @@ class GearboxSimNode(Node):
         array = DiagnosticArray(status=[sim, rec])
         # wall time in real time; the simulated time when /clock is published
         stamp = time.time_ns() if self._clock_pub is None else sim_ns
+        if self._sim_clock is not None:
+            stamp = self._sim_clock.now_ns() or sim_ns
         array.header.stamp = time_from_ns(stamp)
         return array
 
@@ -615,7 +636,10 @@ def main(args: list[str] | None = None) -> int:
         return 0
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     try:
-        node = GearboxSimNode()
+        node = GearboxSimNode(interrupted=stop)
+    except ClockWaitInterrupted:  # stopped before the first /clock: nothing ran
+        rclpy.try_shutdown()
+        return 0
     except Exception as error:  # noqa: BLE001 - invalid start parameters: say why, exit 2
         print(f"{NODE_NAME}: error: {error}", file=sys.stderr)
         rclpy.try_shutdown()
