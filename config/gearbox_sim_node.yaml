@@ -8,7 +8,10 @@
 # live      = `ros2 param set /gearbox_sim NAME VALUE` (or `gearbox-ros set NAME=VALUE`)
 #             while running; applies at the next chunk boundary, a set of several
 #             values (set_parameters_atomically) applies together.
-gearbox_sim:
+# The key /** matches the node under any name and namespace (ros2 launch ...
+# namespace:=line1 runs /line1/gearbox_sim): a key "gearbox_sim" would match only
+# /gearbox_sim and be ignored silently elsewhere. Give each node its own file.
+/**:
   ros__parameters:
     # ---- model configuration (read-only) ---------------------------------
     config_file: ""            # model YAML (gears, material, bearings, ...); "" = built-in paper gearbox
@@ -43,7 +46,9 @@ gearbox_sim:
     noise_std: 0.0             # m/s^2, accelerometer noise (live)
     chunk_duration: 0.1        # s per published chunk (read-only): 5120 samples at 51.2 kHz
     warmup: 0.1                # s simulated and discarded before sample 0 (read-only)
-    frame_prefix: "gearbox"    # frames gearbox/sensor1, gearbox/sensor2, gearbox/pinion (read-only)
+    frame_prefix: ""           # root frame (read-only); "" = from the namespace: gearbox in /,
+                               # line1/gearbox in /line1 (frames <prefix>/sensor1, .../pinion;
+                               # their static transforms on /tf_static)
 
     # ---- pacing and topics (read-only) -----------------------------------
     rate_factor: 1.0           # simulated s per wall-clock s; 1 = real time, 0 = as fast as

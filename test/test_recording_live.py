@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 import yaml
 
+from gearbox_sim_ros.cli import main as gearbox_sim
 from gearbox_sim_ros.model.config import GearboxConfig, config_from_dict
 from gearbox_sim_ros.recording.generate import generate_bag
 from gearbox_sim_ros.recording.reading import read_custom_data, read_messages
@@ -128,9 +129,15 @@ def live_run(tmp_path_factory):
 
 
 def _offline_like(bag: Path, out: Path, chunks: int) -> dict[str, list]:
+    """``gearbox-sim generate`` of the live run: its config, and --start-ns for its stamps."""
     custom = read_custom_data(bag)
-    config = config_from_dict(yaml.safe_load(custom["gearbox_sim.config_yaml"]))
-    generate_bag(out, config, chunks * 0.1, start_ns=int(custom["gearbox_sim.start_ns"]))
+    config_file = out.with_suffix(".config.yaml")
+    config_file.write_text(custom["gearbox_sim.config_yaml"])
+    code = gearbox_sim([
+        "generate", "--config", str(config_file), "--duration", repr(chunks * 0.1),
+        "--start-ns", custom["gearbox_sim.start_ns"], "--out", str(out), "--quiet",
+    ])  # fmt: skip
+    assert code == 0
     return _by_topic(out)
 
 
@@ -158,8 +165,36 @@ def test_node_recording_equals_offline_generation(live_run):
             _same(a, b, f"{topic}[{i}]")
         assert len(_dedup(live[topic])) == 1
     assert len(live["/gearbox/description"]) == 1
+    # the static frames, once, the same from rclpy (live) and rosbags (offline)
+    assert len(live["/tf_static"]) == len(offline["/tf_static"]) == 1
+    assert _transforms(live["/tf_static"][0]) == _transforms(offline["/tf_static"][0])
+    assert {c for _, c, _, _ in _transforms(live["/tf_static"][0])} >= {
+        "gearbox/sensor1", "gearbox/sensor2", "gearbox/shaft1", "gearbox/shaft2"}
     # /diagnostics is recorded live only (it is about the live run; first one after 1 s)
     assert "/diagnostics" not in offline
+    # both record the QoS the node offers: 5 s of 0.1 s chunks (README), latched depth 1
+    for bag in (node_bag, root / "offline"):
+        qos = _offered_qos(bag)
+        assert [qos[t]["depth"] for t in SIGNAL_TOPICS] == [50, 50, 50], bag
+        assert qos["/gearbox/fault_state"]["durability"] == "transient_local"
+        assert qos["/gearbox/fault_state"]["depth"] == 1
+
+
+def _transforms(msg) -> list[tuple]:  # noqa: ANN001
+    return [
+        (t.header.frame_id, t.child_frame_id, _stamp(t.header),
+         (t.transform.translation.x, t.transform.translation.y, t.transform.translation.z,
+          t.transform.rotation.w))
+        for t in msg.transforms
+    ]  # fmt: skip
+
+
+def _offered_qos(bag: Path) -> dict[str, dict]:
+    meta = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    return {
+        t["topic_metadata"]["name"]: t["topic_metadata"]["offered_qos_profiles"][0]
+        for t in meta["topics_with_message_count"]
+    }
 
 
 def test_graph_recorder_equals_offline_generation(live_run):
@@ -181,11 +216,7 @@ def test_graph_recorder_equals_offline_generation(live_run):
         for m in got:
             _same(m, by_index[m.first_sample_index], f"{topic}@{m.first_sample_index}")
     _same(_dedup(recorded["/gearbox/fault_state"])[0], offline["/gearbox/fault_state"][0], "fault")
-    meta = yaml.safe_load((rec_bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
-    qos = {
-        t["topic_metadata"]["name"]: t["topic_metadata"]["offered_qos_profiles"][0]
-        for t in meta["topics_with_message_count"]
-    }
+    qos = _offered_qos(rec_bag)
     assert qos["/gearbox/fault_state"]["durability"] == "transient_local"
     assert qos["/gearbox/accel"]["reliability"] == "reliable"
 

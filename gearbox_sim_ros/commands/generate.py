@@ -8,6 +8,7 @@ import sys
 import time
 from pathlib import Path
 
+from ..frames import namespace_frame_prefix
 from ..model.config import ConfigError
 from ..recording.bag_writer import RecordingError
 from ..recording.generate import generate_bag, graceful_stop
@@ -29,8 +30,11 @@ def add_bag_options(parser: argparse.ArgumentParser) -> None:
         help="republish the fault state every this many seconds (0 = only on change)",
     )
     group.add_argument(
-        "--start-ns", type=int, default=0, help="stamp of sample 0 (ns since the epoch, default 0)"
-    )
+        "--start-ns", type=int, default=None, metavar="NS",
+        help="stamp of sample 0 (ns since the epoch); default: the wall-clock time when the "
+        "bag (each case's bag, in a sweep) starts, as a recording would. Give it for "
+        "reproducible stamps",
+    )  # fmt: skip
     group.add_argument("--split-duration", type=float, default=0.0, help="split files every S s")
     group.add_argument(
         "--split-size-mb", type=float, default=0.0, help="split files at this size (MB)"
@@ -39,6 +43,11 @@ def add_bag_options(parser: argparse.ArgumentParser) -> None:
     group.add_argument(
         "--namespace", default="/", help="namespace of the topics (default /: /gearbox/accel)"
     )
+    group.add_argument(
+        "--frame-prefix", default="", metavar="PREFIX",
+        help="prefix of the frame ids (default: from the namespace, as the node does: "
+        "gearbox in /, line1/gearbox in /line1)",
+    )  # fmt: skip
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -60,7 +69,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def session_options(args: argparse.Namespace) -> SessionOptions:
-    return SessionOptions(chunk_duration=args.chunk_duration, fault_period=args.fault_period)
+    return SessionOptions(
+        chunk_duration=args.chunk_duration, fault_period=args.fault_period,
+        frame_prefix=args.frame_prefix or namespace_frame_prefix(args.namespace),
+    )  # fmt: skip
 
 
 def run(args: argparse.Namespace) -> int:

@@ -18,6 +18,7 @@ import math
 import platform
 import signal
 import threading
+import time
 from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -28,7 +29,7 @@ from .. import __version__
 from ..model.config import GearboxConfig
 from ..scenario import Scenario
 from ..session import SessionOptions, SimulationSession
-from ..stream import Publication
+from ..stream import Publication, stream_depth
 from .bag_writer import BagRecorder
 
 META_PREFIX = "gearbox_sim."
@@ -91,11 +92,11 @@ class GenerateResult:
 def session_publications(
     session: SimulationSession, steps: int
 ) -> Iterator[tuple[int, list[Publication]]]:
-    """(log time in ns, publications) of each step, the description before the first."""
+    """(log time in ns, publications) of each step; description and frames before the first."""
     for i in range(steps):
         pubs = session.step()
         if i == 0:
-            pubs = [session.description_publication(), *pubs]
+            pubs = [*session.start_publications(), *pubs]
         yield pubs[-1].stamp_ns, pubs
 
 
@@ -140,7 +141,7 @@ def generate_bag(
     config: GearboxConfig,
     duration: float,
     *,
-    start_ns: int = 0,
+    start_ns: int | None = None,
     options: SessionOptions | None = None,
     scenario: Scenario | None = None,
     scenario_text: str | None = None,
@@ -155,13 +156,16 @@ def generate_bag(
     """Simulate ``duration`` seconds and write them as a bag at ``out``.
 
     The number of chunks is ``ceil(duration / chunk_duration)``; sample 0 is
-    stamped ``start_ns``. ``stop`` is polled between chunks (a true value ends
+    stamped ``start_ns`` (default: the wall-clock time now, as a recording
+    started now would be). ``stop`` is polled between chunks (a true value ends
     the run early, the bag is still closed properly); ``progress(done, total)``
     is called after each chunk. Raises :class:`RecordingError` on write failures.
     """
     if not duration > 0 or not math.isfinite(duration):
         raise ValueError(f"duration = {duration!r} s must be > 0")
     options = options or SessionOptions()
+    if start_ns is None:
+        start_ns = time.time_ns()
     session = SimulationSession(config, start_ns=start_ns, options=options)
     if scenario is not None:
         session.load_scenario(scenario)
@@ -173,8 +177,9 @@ def generate_bag(
     done = 0
     interrupted = False
     with BagRecorder(
-        out, meta, split_duration, split_size_bytes, compression=compression, namespace=namespace
-    ) as bag:
+        out, meta, split_duration, split_size_bytes, compression=compression, namespace=namespace,
+        stream_depth=stream_depth(options.chunk_duration),
+    ) as bag:  # fmt: skip
         for log_ns, pubs in session_publications(session, steps):
             for pub in pubs:
                 bag.write(pub, log_ns)

@@ -28,6 +28,7 @@ from rcl_interfaces.msg import (
 
 from ..model.config import GearboxConfig, Limit, validate
 from ..scenario import LIVE_PARAMETERS, apply_live_values, live_values
+from ..stream import STREAM_HISTORY
 
 _TYPES = {
     bool: ParameterType.PARAMETER_BOOL,
@@ -167,7 +168,7 @@ def node_parameters() -> list[NodeParameter]:
             read_only=True, low=0.0, high=3600.0,
         ),
         NodeParameter(
-            "history_duration", float, 5.0,
+            "history_duration", float, STREAM_HISTORY,
             "keep-last history of the stream topics (s of chunks)",
             read_only=True, low=0.1, high=600.0,
         ),
@@ -187,8 +188,10 @@ def node_parameters() -> list[NodeParameter]:
             read_only=True, low=0.0, high=10.0,
         ),
         NodeParameter(
-            "frame_prefix", str, "gearbox",
-            "prefix of the frame ids (gearbox/sensor1, gearbox/pinion, ...)", read_only=True,
+            "frame_prefix", str, "",
+            "root frame, prefix of the frame ids (<prefix>/sensor1, <prefix>/pinion, ...); "
+            "empty = from the namespace: gearbox in /, line1/gearbox in /line1",
+            read_only=True,
         ),
         NodeParameter(
             "config_file", str, "",
