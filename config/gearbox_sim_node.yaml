@@ -60,5 +60,9 @@ gearbox_sim:
     # ---- recording (live) ------------------------------------------------
     record: false              # true = record every published message to a new bag
     record_directory: "."      # each recording creates gearbox_sim_<date>-<time>/ in here
-    record_split_duration: 0.0 # s, start a new bag file after this long (0 = never)
-    record_split_size_bytes: 0 # bytes, start a new bag file at this size (0 = never)
+    record_split_duration: 300.0         # s, start a new bag file after this long (0 = never)
+    record_split_size_bytes: 1000000000  # bytes, or at this size (0 = never); 5 min is ~560 MB
+    # (read-only) the only directories where record_directory, scenario_file and the
+    # load_scenario / start_recording services may read or write (and below them;
+    # relative to the working directory at start; symlinks and .. are resolved)
+    allowed_directories: [".", "~/.ros/gearbox_sim"]

@@ -38,6 +38,14 @@ def main(argv: list[str] | None = None) -> int:
     except ConfigError as error:
         print(f"gearbox-sim {args.command}: error: {error}", file=sys.stderr)
         return 2
+    except OSError as error:
+        # a file the user named cannot be read or written: one line, not a traceback
+        where = f"{error.filename}: " if error.filename else ""
+        print(
+            f"gearbox-sim {args.command}: error: {where}{error.strerror or error}",
+            file=sys.stderr,
+        )
+        return 1
 
 
 if __name__ == "__main__":

@@ -28,8 +28,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from .model.config import (
     ConfigError,
     CrackFault,
@@ -40,6 +38,7 @@ from .model.config import (
     SpallFault,
     validate,
 )
+from .model.strict_yaml import YamlInputError, load_yaml, parse_yaml
 
 
 @dataclass(frozen=True)
@@ -54,12 +53,21 @@ class LiveParameter:
     description: str
     integer: bool = False
 
-    def limit(self) -> Limit:
-        """Allowed range in the parameter's own unit, from the config's limits."""
+    def limit(self, config: GearboxConfig | None = None) -> Limit:
+        """Allowed range in the parameter's own unit, from the config's limits.
+
+        With ``config``, the range its geometry enforces (spall tooth up to the
+        pinion's teeth - 1, spall width up to the contact width).
+        """
         owner = _SECTION_TYPES[self.section]
         f = next(f for f in dataclasses.fields(owner) if f.name == self.field)
         lim: Limit = f.metadata["limit"]
-        return Limit(lim.low / self.scale, lim.high / self.scale, self.unit, lim.integer)
+        high = lim.high
+        if config is not None and self.name == "spall_tooth":
+            high = min(high, config.gears.pinion.teeth - 1)
+        elif config is not None and self.name == "spall_width_mm":
+            high = min(high, config.gears.contact_width)
+        return Limit(lim.low / self.scale, high / self.scale, self.unit, lim.integer)
 
 
 LIVE_PARAMETERS: dict[str, LiveParameter] = {
@@ -153,29 +161,41 @@ def _sections(config: GearboxConfig) -> dict[str, Any]:
     }
 
 
-def apply_live_values(config: GearboxConfig, values: Mapping[str, Any]) -> GearboxConfig:
+def shown(value: Any, echo: bool = True) -> str:
+    """``repr(value)``, or only its type when the value came from a file we must not echo."""
+    return repr(value) if echo else f"(a {type(value).__name__})"
+
+
+def apply_live_values(
+    config: GearboxConfig, values: Mapping[str, Any], *, echo: bool = True
+) -> GearboxConfig:
     """A copy of ``config`` with the live parameters in ``values`` changed, all together.
 
     Raises :class:`ConfigError` naming the live parameter (its value and the
     allowed range in its unit) for an unknown name, a wrong type, a value out
     of range or an impossible combination; ``config`` is never modified.
+    With ``echo=False`` the message shows no value and no unknown name, only
+    their kind (for files read on behalf of a remote caller).
     """
     changes: dict[str, dict[str, Any]] = {}
     for name, value in values.items():
         p = LIVE_PARAMETERS.get(name)
         if p is None:
             raise ConfigError(
-                f"unknown parameter {name!r}: allowed names are {', '.join(LIVE_PARAMETERS)}"
+                f"unknown parameter {shown(name, echo)}: allowed names are "
+                + ", ".join(LIVE_PARAMETERS)
             )
         if isinstance(value, bool) or not isinstance(value, int | float):
-            raise ConfigError(f"{name} = {value!r} has the wrong type: expected a number")
-        lim = p.limit()
+            raise ConfigError(
+                f"{name} = {shown(value, echo)} has the wrong type: expected a number"
+            )
+        lim = p.limit(config)
         if p.integer and not float(value).is_integer():
-            raise ConfigError(f"{name} = {value!r} must be an integer")
+            raise ConfigError(f"{name} = {shown(value, echo)} must be an integer")
         if not math.isfinite(value) or not lim.low <= value <= lim.high:
             raise ConfigError(
-                f"{name} = {value!r} is out of range: allowed {lim.low:g} <= value <= "
-                f"{lim.high:g} {p.unit}".rstrip()
+                f"{name} = {shown(value, echo)} is out of range: allowed {lim.low:g} <= value "
+                f"<= {lim.high:g} {p.unit}".rstrip()
             )
         si = int(value) if p.integer else float(value) * p.scale
         changes.setdefault(p.section, {})[p.field] = si
@@ -188,6 +208,11 @@ def apply_live_values(config: GearboxConfig, values: Mapping[str, Any]) -> Gearb
     try:
         validate(candidate)
     except ConfigError as error:
+        if not echo:
+            # the combination's message quotes the value: name only the parameters
+            raise ConfigError(
+                "impossible combination of " + ", ".join(values) + " for this gearbox"
+            ) from None
         raise ConfigError(_in_live_units(str(error))) from None
     return candidate
 
@@ -263,23 +288,29 @@ class Scenario:
         return values, labels
 
 
-def _number_map(raw: Any, where: str) -> dict[str, float]:
+def _number_map(raw: Any, where: str, echo: bool = True) -> dict[str, Any]:
     if not isinstance(raw, Mapping) or not raw:
         raise ConfigError(f"{where} must be a non-empty mapping of parameter: value")
     for name in raw:
         if name not in LIVE_PARAMETERS:
             raise ConfigError(
-                f"{where}: unknown parameter {name!r}: allowed names are "
+                f"{where}: unknown parameter {shown(name, echo)}: allowed names are "
                 + ", ".join(LIVE_PARAMETERS)
             )
     return dict(raw)
 
 
-def parse_scenario(data: Any, config: GearboxConfig | None = None) -> Scenario:
+def _time(value: Any) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def parse_scenario(
+    data: Any, config: GearboxConfig | None = None, *, echo: bool = True
+) -> Scenario:
     """Build a scenario from parsed YAML; each value is checked against ``config``.
 
     Raises :class:`ConfigError` naming the event (by index), the field and the
-    problem.
+    problem; with ``echo=False`` no value of ``data`` appears in the message.
     """
     if isinstance(data, Mapping) and "events" in data:
         data = data["events"]
@@ -289,36 +320,51 @@ def parse_scenario(data: Any, config: GearboxConfig | None = None) -> Scenario:
     for i, raw in enumerate(data):
         where = f"scenario event {i}"
         if not isinstance(raw, Mapping):
-            raise ConfigError(f"{where} must be a mapping, got {raw!r}")
+            raise ConfigError(f"{where} must be a mapping, got {shown(raw, echo)}")
+        unknown = [k for k in raw if k not in _EVENT_KEYS]
+        if unknown:
+            raise ConfigError(
+                f"{where}: unknown key {shown(unknown[0], echo)}: allowed keys are "
+                + ", ".join(_EVENT_KEYS)
+            )
         label = raw.get("label")
+        if label is not None and not isinstance(label, str):
+            raise ConfigError(f"{where}: label = {shown(label, echo)} must be text")
         if "set" in raw:
             at = raw.get("at")
-            if isinstance(at, bool) or not isinstance(at, int | float) or at < 0:
-                raise ConfigError(f"{where}: at = {at!r} must be a time >= 0 s")
-            events.append(Step(float(at), _number_map(raw["set"], where + " set"), label))
+            if not _time(at) or at < 0:
+                raise ConfigError(f"{where}: at = {shown(at, echo)} must be a time >= 0 s")
+            events.append(Step(float(at), _number_map(raw["set"], where + " set", echo), label))
         elif "ramp" in raw:
             start, end = raw.get("from"), raw.get("to")
-            ok = all(isinstance(v, int | float) and not isinstance(v, bool) for v in (start, end))
-            if not ok or start < 0 or end <= start:
+            if not (_time(start) and _time(end)) or start < 0 or end <= start:
                 raise ConfigError(
-                    f"{where}: from = {start!r}, to = {end!r} must be times with 0 <= from < to"
+                    f"{where}: from = {shown(start, echo)}, to = {shown(end, echo)} must be "
+                    "times with 0 <= from < to"
                 )
-            ramp = _number_map(raw["ramp"], where + " ramp")
+            ramp = _number_map(raw["ramp"], where + " ramp", echo)
             pairs: dict[str, tuple[float, float]] = {}
             for name, pair in ramp.items():
                 if not isinstance(pair, list | tuple) or len(pair) != 2:
-                    raise ConfigError(f"{where} ramp: {name} = {pair!r} must be [start, end]")
+                    raise ConfigError(
+                        f"{where} ramp: {name} = {shown(pair, echo)} must be [start, end]"
+                    )
                 pairs[name] = (pair[0], pair[1])
             events.append(Ramp(float(start), float(end), pairs, label))
         else:
             raise ConfigError(f"{where} needs 'set' (with 'at') or 'ramp' (with 'from', 'to')")
     scenario = Scenario(tuple(events))
     if config is not None:
-        _check_reachable(scenario, config, where="scenario")
+        _check_reachable(scenario, config, where="scenario", echo=echo)
     return scenario
 
 
-def _check_reachable(scenario: Scenario, config: GearboxConfig, where: str) -> None:
+_EVENT_KEYS = ("at", "set", "from", "to", "ramp", "label")
+
+
+def _check_reachable(
+    scenario: Scenario, config: GearboxConfig, where: str, echo: bool = True
+) -> None:
     """Every event's values, applied in order, must give a valid configuration."""
     current = config
     for i, event in enumerate(scenario.events):
@@ -328,24 +374,36 @@ def _check_reachable(scenario: Scenario, config: GearboxConfig, where: str) -> N
             stages = [event.value_at(event.start), event.value_at(event.end)]
         for values in stages:
             try:
-                current = apply_live_values(current, values)
+                current = apply_live_values(current, values, echo=echo)
             except ConfigError as error:
                 raise ConfigError(f"{where} event {i}: {error}") from None
 
 
 def load_scenario(
-    text: str | None = None, path: str | Path | None = None, config: GearboxConfig | None = None
+    text: str | None = None,
+    path: str | Path | None = None,
+    config: GearboxConfig | None = None,
+    *,
+    echo: bool = True,
 ) -> Scenario:
-    """Parse a scenario from YAML text or a file."""
+    """Parse a scenario from YAML text or a file (duplicate keys are an error).
+
+    ``echo=False``: error messages quote nothing of the text (the node uses it
+    for files named by a remote caller).
+    """
     if (text is None) == (path is None):
         raise ConfigError("give a scenario as YAML text or as a file path, not both or neither")
-    if path is not None:
-        try:
-            text = Path(path).read_text()
-        except OSError as error:
-            raise ConfigError(f"scenario file {str(path)!r} cannot be read: {error}") from None
     try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as error:
-        raise ConfigError(f"scenario is not valid YAML: {error}") from None
-    return parse_scenario(data, config)
+        if path is not None:
+            data = load_yaml(path, "scenario file", echo=echo)
+        else:
+            data = parse_yaml(text or "", echo=echo)
+    except YamlInputError as error:
+        message = str(error) if path is not None else f"scenario is not valid YAML: {error}"
+        raise ConfigError(message) from None
+    try:
+        return parse_scenario(data, config, echo=echo)
+    except ConfigError as error:
+        if path is None:
+            raise
+        raise ConfigError(f"scenario file {str(path)!r}: {error}") from None

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import os
 import re
 import shutil
 import signal
@@ -24,12 +23,12 @@ import yaml
 from mcap.reader import make_reader
 from rosbags.highlevel import AnyReader
 
-from gearbox_sim_ros.model.config import GearboxConfig
+from gearbox_sim_ros.model.config import ConfigError, GearboxConfig
 from gearbox_sim_ros.recording.bag_writer import CHUNK_BYTES, BagRecorder, RecordingError
 from gearbox_sim_ros.recording.generate import generate_bag
 from gearbox_sim_ros.recording.reading import read_custom_data, read_messages
 from gearbox_sim_ros.recording.recover import recover_bag
-from gearbox_sim_ros.recording.sweep import grid_cases, run_sweep
+from gearbox_sim_ros.recording.sweep import grid_cases, load_cases, run_sweep
 from gearbox_sim_ros.recording.typestore import gearbox_typestore
 from gearbox_sim_ros.scenario import load_scenario
 from gearbox_sim_ros.session import SessionOptions
@@ -450,26 +449,80 @@ def test_sweep_index_and_resume(tmp_path):
     assert _check_contiguous(out / victim) == round(0.2 * FS / 5120) * 5120
 
 
-def test_sweep_cli_cases_file(tmp_path):
+def _sweep(tmp_path: Path, cases_yaml: str, *extra: str) -> subprocess.CompletedProcess:
     cases = tmp_path / "cases.yaml"
-    cases.write_text(
-        "- id: healthy\n  set: {}\n"
-        "- id: bad\n  set: {spall_width_mm: 999}\n"
-        "- id: cracked\n  set: {crack_angle_deg: 30}\n  seed: 5\n  labels: {severity: low}\n"
-    )
-    env = {**os.environ}
-    result = subprocess.run(
+    cases.write_text(cases_yaml)
+    return subprocess.run(
         [sys.executable, "-m", "gearbox_sim_ros.cli", "sweep", "--out", str(tmp_path / "ds"),
-         "--duration", "0.1", "--cases", str(cases), "--workers", "1", "--no-progress"],
-        capture_output=True, text=True, timeout=120, env=env,
+         "--duration", "0.1", "--cases", str(cases), "--workers", "1", "--no-progress", *extra],
+        capture_output=True, text=True, timeout=120,
     )  # fmt: skip
-    assert result.returncode == 1, result.stderr  # one case is invalid
+
+
+GOOD_CASES = (
+    "- id: healthy\n  set: {}\n"
+    "- id: cracked\n  set: {crack_angle_deg: 30}\n  seed: 5\n  labels: {severity: low}\n"
+)
+
+
+@pytest.mark.parametrize(
+    ("bad_case", "message"),
+    [
+        ("{id: bad, bogus: 1.0}", "case 1 (id 'bad'): unknown key 'bogus': allowed keys are id,"),
+        ("{id: bad, set: {bogus: 1.0}}", "(id 'bad'): set: unknown parameter 'bogus'"),
+        ("{id: bad, set: {crack_angle_deg: 400}}",
+         "case 'bad': crack_angle_deg = 400 is out of range: allowed 0 <= value <= 180 deg"),
+        ("{id: bad, set: {spall_width_mm: 999}}",
+         "case 'bad': spall_width_mm = 999 is out of range: allowed 0 <= value <= 50 mm"),
+        ("{id: bad, set: {spall_tooth: 30}}",
+         "case 'bad': spall_tooth = 30 is out of range: allowed 0 <= value <= 24"),
+        ("{id: bad, set: {speed_rpm: abc}}",
+         "(id 'bad'): set: speed_rpm = 'abc' has the wrong type: expected a number, "
+         "1 <= value <= 20000 rpm"),
+        ("{id: bad, seed: x}", "(id 'bad'): seed = 'x' has the wrong type: expected an integer"),
+        ("{id: bad, seed: -1}", "case 'bad': seed = -1 is out of range: allowed integers 0 <="),
+        ("{id: bad, labels: 5}", "(id 'bad'): labels = 5 has the wrong type: expected a mapping"),
+        ("{id: bad, duration: 0}", "(id 'bad'): duration = 0 is out of range: allowed 0 < value"),
+        ("{id: bad, scenario: [{at: 0, set: {speed_rpm: 0}}]}",
+         "case 'bad': scenario event 0: speed_rpm = 0 is out of range: allowed 1 <= value"),
+        ("{id: bad, set: {speed_rpm: 100, speed_rpm: 200}}", "duplicate key 'speed_rpm'"),
+    ],
+)  # fmt: skip
+def test_sweep_cases_are_validated_before_any_runs(tmp_path, bad_case, message):
+    """One bad case among good ones: rejected naming it, before anything is written."""
+    lines = GOOD_CASES.splitlines(keepends=True)  # two lines per good case
+    path = tmp_path / "cases.yaml"
+    path.write_text("".join(lines[:2]) + f"- {bad_case}\n" + "".join(lines[2:]))
+    with pytest.raises(ConfigError) as info:
+        run_sweep(tmp_path / "ds", load_cases(path), 0.1, workers=1, progress=False)
+    assert message in str(info.value)
+    assert "\n" not in str(info.value)
+    assert not (tmp_path / "ds").exists()
+
+
+@pytest.mark.parametrize(
+    ("bad_case", "message"),
+    [
+        ("{id: bad, set: {speed_rpm: abc}}", "set: speed_rpm = 'abc' has the wrong type"),
+        ("{id: bad, set: {crack_angle_deg: 400}}", "crack_angle_deg = 400 is out of range"),
+    ],
+)
+def test_sweep_cli_rejects_a_bad_case_with_rc_2(tmp_path, bad_case, message):
+    result = _sweep(tmp_path, GOOD_CASES + f"- {bad_case}\n")
+    assert result.returncode == 2, result
+    assert message in result.stderr and "'bad'" in result.stderr, result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1, result.stderr
+    assert not (tmp_path / "ds").exists()
+
+
+def test_sweep_cli_cases_file(tmp_path):
+    result = _sweep(tmp_path, GOOD_CASES)
+    assert result.returncode == 0, result.stderr
     index = {e["case_id"]: e for e in json.loads((tmp_path / "ds/index.json").read_text())["cases"]}
-    assert index["healthy"]["status"] == "complete"
+    assert index["healthy"]["status"] == "complete" and index["healthy"]["label"] == "healthy"
     assert index["cracked"]["status"] == "complete" and index["cracked"]["seed"] == 5
     assert index["cracked"]["labels"] == {"severity": "low"}
-    assert index["bad"]["status"] == "failed" and "spall_width_mm" in index["bad"]["error"]
-    assert "bad: failed" in result.stderr
+    assert index["cracked"]["label"] == "crack 30deg"
 
 
 def test_sweep_stops_cleanly_on_sigint_and_resumes(tmp_path):

@@ -98,7 +98,8 @@ def live_run(tmp_path_factory):
     node_dir.mkdir()
     node = subprocess.Popen(
         [str(BIN / "gearbox_sim_node"), "--ros-args", "-p", "record:=true",
-         "-p", f"record_directory:={node_dir}", "-p", "seed:=11", "-p", "noise_std:=0.5",
+         "-p", f"record_directory:={node_dir}", "-p", f"allowed_directories:=['{root}']",
+         "-p", "seed:=11", "-p", "noise_std:=0.5",
          "-p", "spall_length_mm:=2.0", "-p", "spall_width_mm:=10.0", "-p", "spall_depth_mm:=1.0"],
         env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )  # fmt: skip

@@ -17,6 +17,7 @@ import resource
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -58,6 +59,8 @@ def start_node(
     as a full disk would (Python ignores SIGXFSZ).
     """
     args = [str(NODE_EXE), "--ros-args", "--params-file", str(PARAMS)]
+    # the tests record below the temporary directory (see test_node_paths.py for the rule)
+    args += ["-p", f"allowed_directories:=['{tempfile.gettempdir()}']"]
     if namespace:
         args += ["-r", f"__ns:={namespace}"]
     for item in extra:

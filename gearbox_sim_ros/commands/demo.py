@@ -87,7 +87,9 @@ def run(args: argparse.Namespace) -> int:
     out.mkdir(parents=True, exist_ok=True)
     log_path = out / "node.log"
     node_exe = Path(sys.executable).parent / "gearbox_sim_node"
-    command = [str(node_exe), "--ros-args", "--params-file", str(params)]
+    # the node may write only below allowed_directories: the demo's bag directory
+    command = [str(node_exe), "--ros-args", "--params-file", str(params),
+               "-p", f"allowed_directories:=['{out.resolve()}']"]  # fmt: skip
     print(f"[demo] ROS_DOMAIN_ID={env['ROS_DOMAIN_ID']}; starting: {' '.join(command)}")
     t_start = time.monotonic()
     with open(log_path, "w") as log:

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import argparse
+import math
+import re
 import signal
 import sys
 import time
@@ -41,6 +43,34 @@ def add_bag_options(parser: argparse.ArgumentParser) -> None:
     )
 
 
+# a ROS namespace: absolute, tokens of letters, digits and underscores not starting
+# with a digit (rcl's rules), so a namespace never becomes a path like ../../etc
+_NAMESPACE = re.compile(r"^/(?:[A-Za-z_][A-Za-z0-9_]*(?:/[A-Za-z_][A-Za-z0-9_]*)*)?$")
+
+
+def check_bag_options(args: argparse.Namespace) -> None:
+    """Reject impossible bag options before anything is written (ConfigError, rc 2)."""
+    checks = (
+        # the node's ranges for the same settings (ros/parameters.py)
+        ("--chunk-duration", args.chunk_duration, 0.001, 10.0, "s"),
+        ("--fault-period", args.fault_period, 0.0, 3600.0, "s"),
+        ("--split-duration", args.split_duration, 0.0, 1e6, "s (0 = never)"),
+        ("--split-size-mb", args.split_size_mb, 0.0, 1e6, "MB (0 = never)"),
+    )
+    for name, value, low, high, unit in checks:
+        if not math.isfinite(value) or not low <= value <= high:
+            raise ConfigError(
+                f"{name} = {value!r} is out of range: allowed {low:g} <= value <= {high:g} {unit}"
+            )
+    if args.start_ns < 0:
+        raise ConfigError(f"--start-ns = {args.start_ns} is out of range: allowed value >= 0 ns")
+    if not _NAMESPACE.match(args.namespace):
+        raise ConfigError(
+            f"--namespace = {args.namespace!r} is not a ROS namespace: allowed '/' or "
+            "/name[/name...] with names of letters, digits and _, not starting with a digit"
+        )
+
+
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
         "generate",
@@ -69,6 +99,7 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError(
             f"--duration = {args.duration} is out of range: allowed 0 < value <= 86400 s"
         )
+    check_bag_options(args)
     options = session_options(args)
     scenario = scenario_text = None
     if args.scenario:

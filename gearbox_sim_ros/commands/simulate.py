@@ -5,12 +5,15 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import os
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
 from ..model import GearboxSimulator, SimulationChunk
+from ..model.config import ConfigError
 from ._options import add_model_options, config_from_args
 
 
@@ -51,22 +54,37 @@ def summary(sim: GearboxSimulator, chunk: SimulationChunk, elapsed: float) -> di
     }
 
 
+def output_path(out: str) -> Path:
+    """The file ``np.savez`` really writes (it appends ``.npz``), checked before a run.
+
+    Raises :class:`ConfigError` when its directory does not exist or is not
+    writable, or when the path is a directory.
+    """
+    path = Path(out if out.endswith(".npz") else out + ".npz")
+    parent = path.parent
+    if not parent.is_dir():
+        raise ConfigError(f"--out = {out!r}: directory {str(parent)!r} does not exist")
+    if path.is_dir():
+        raise ConfigError(f"--out = {out!r}: {str(path)!r} is a directory")
+    if not os.access(parent, os.W_OK):
+        raise ConfigError(f"--out = {out!r}: directory {str(parent)!r} is not writable")
+    return path
+
+
 def run(args: argparse.Namespace) -> int:
     config = config_from_args(args)
     if not 0 < args.duration <= 3600:
-        print(
-            f"gearbox-sim simulate: error: --duration = {args.duration} is out of range: "
-            "allowed 0 < value <= 3600 s",
-            file=sys.stderr,
+        raise ConfigError(
+            f"--duration = {args.duration} is out of range: allowed 0 < value <= 3600 s"
         )
-        return 2
+    out = output_path(args.out) if args.out else None
     sim = GearboxSimulator(config)
     start = time.perf_counter()
     chunk = sim.run(args.duration)
     elapsed = time.perf_counter() - start
-    if args.out:
+    if out is not None:
         np.savez(
-            args.out,
+            out,
             sample_rate=chunk.sample_rate,
             first_sample_index=chunk.first_sample_index,
             config_yaml=config.to_yaml(),
@@ -81,6 +99,7 @@ def run(args: argparse.Namespace) -> int:
             f"simulated {result['duration_s']:.3f} s at {chunk.sample_rate:g} Hz "
             f"({result['real_time_factor']:.1f}x real time); RMS: {rms}"
         )
-        if args.out:
-            print(f"wrote {args.out}")
+    if out is not None:
+        # the path really written (numpy adds .npz), on stderr with --json so stdout stays JSON
+        print(f"wrote {out}", file=sys.stderr if args.json else sys.stdout)
     return 0

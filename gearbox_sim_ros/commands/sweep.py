@@ -9,7 +9,7 @@ from ..model.config import ConfigError
 from ..recording.generate import graceful_stop
 from ..recording.sweep import PRESETS, Case, grid_cases, load_cases, run_sweep
 from ..scenario import LIVE_PARAMETERS
-from .generate import add_bag_options, session_options
+from .generate import add_bag_options, check_bag_options, session_options
 
 
 def _floats(text: str) -> list[float]:
@@ -88,6 +88,9 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError(
             f"--duration = {args.duration} is out of range: allowed 0 < value <= 86400 s"
         )
+    check_bag_options(args)
+    if args.namespace != "/":
+        raise ConfigError("--namespace is not used by sweep: its bags use the node's topics")
     formats = ("json", "csv") if args.index_format == "both" else (args.index_format,)
     with graceful_stop() as stop:
         result = run_sweep(

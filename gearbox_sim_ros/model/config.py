@@ -23,6 +23,8 @@ from typing import Any
 
 import yaml
 
+from .strict_yaml import YamlInputError, load_yaml
+
 
 class ConfigError(ValueError):
     """A configuration value is missing, of the wrong type or out of range."""
@@ -263,22 +265,40 @@ def _check_fields(obj: Any, prefix: str) -> None:
             _check_scalar(path, value, f.metadata["limit"])
 
 
-def validate(config: GearboxConfig) -> None:
-    """Raise :class:`ConfigError` for any impossible value or combination."""
-    _check_fields(config, "")
-    g = config.gears
-    b = g.contact_width
+def _check_geometry_bound_fields(config: GearboxConfig) -> None:
+    """Spall tooth and width against the geometry, before their table limits.
+
+    Checked first so the message names the range actually enforced (0..24 for
+    25 teeth), not the wider one of the field's table (0..399).
+    """
     sp = config.fault.spall
-    if sp.width > b:
+    teeth = config.gears.pinion.teeth
+    b = config.gears.contact_width
+    number = (int, float)
+    if (
+        isinstance(sp.width, number) and not isinstance(sp.width, bool)
+        and isinstance(b, number) and not 0 <= sp.width <= b
+    ):  # fmt: skip
         raise ConfigError(
             f"fault.spall.width = {sp.width!r} is out of range: allowed 0 <= value <= "
             f"{b:g} m (the contact face width)"
         )
-    if sp.tooth >= g.pinion.teeth:
+    if (
+        isinstance(sp.tooth, number) and not isinstance(sp.tooth, bool)
+        and isinstance(teeth, int) and not 0 <= sp.tooth <= teeth - 1
+    ):  # fmt: skip
         raise ConfigError(
             f"fault.spall.tooth = {sp.tooth!r} is out of range: allowed 0 <= value <= "
-            f"{g.pinion.teeth - 1} (pinion teeth - 1)"
+            f"{teeth - 1} (pinion teeth - 1)"
         )
+
+
+def validate(config: GearboxConfig) -> None:
+    """Raise :class:`ConfigError` for any impossible value or combination."""
+    _check_geometry_bound_fields(config)
+    _check_fields(config, "")
+    g = config.gears
+    sp = config.fault.spall
     ha = g.addendum_coefficient * g.module
     hf = g.dedendum_coefficient * g.module
     if not (-hf <= sp.position <= ha):
@@ -304,16 +324,6 @@ def validate(config: GearboxConfig) -> None:
 # ---------------------------------------------------------------- loading
 
 
-def _yaml_number(value: Any) -> Any:
-    """YAML 1.1 reads ``2e11`` (no dot, no exponent sign) as a string: take it as a number."""
-    if isinstance(value, str):
-        try:
-            return float(value)
-        except ValueError:
-            return value
-    return value
-
-
 def _build(default: Any, data: Mapping[str, Any], prefix: str) -> Any:
     """Return ``default`` with the values in ``data`` replaced, each one checked."""
     if not isinstance(data, Mapping):
@@ -333,7 +343,7 @@ def _build(default: Any, data: Mapping[str, Any], prefix: str) -> Any:
             kwargs[name] = _build(current, value, f"{prefix}{name}.")
         elif "limit" in f.metadata:
             limit = f.metadata["limit"]
-            value = _yaml_number(value)
+            # a string is never taken as a number (strict_yaml reads 2e11 as one)
             _check_scalar(prefix + name, value, limit)
             kwargs[name] = int(value) if limit.integer else float(value)
         else:
@@ -352,8 +362,10 @@ def load_config(path: str | Path | None = None) -> GearboxConfig:
     """Load a YAML configuration file (``None``: the built-in defaults)."""
     if path is None:
         return GearboxConfig()
-    text = Path(path).read_text()
-    data = yaml.safe_load(text)
+    try:
+        data = load_yaml(path, "config file")
+    except YamlInputError as error:
+        raise ConfigError(str(error)) from None
     # the file may keep its source notes under a top-level 'sources' key
     if isinstance(data, dict):
         data = {k: v for k, v in data.items() if k != "sources"}

@@ -52,6 +52,14 @@ CHUNK_BYTES = 64 * 1024  # close an MCAP chunk once it holds this many bytes
 FLUSH_INTERVAL = 1.0  # s of log time after which a pending chunk is closed anyway
 STREAM_DEPTH = 100  # history of the signal topics' offered QoS (10 s of 0.1 s chunks)
 PART_PREFIX = ".part_"
+#: default split of recordings: a new file every 5 minutes or 1 GB, whichever comes first.
+#: At the node's default rate (~1.9 MB/s) 5 min is ~560 MB: a file small enough to copy,
+#: open in Foxglove or lose to a crash, and few enough files per hour (12). The same
+#: magnitudes ros2 bag users pass as --max-bag-duration / --max-bag-size (it has no
+#: default split). Splitting also bounds the writer's memory: the MCAP chunk index
+#: of a file is kept until the file is closed (see benchmarks/soak_memory.py).
+DEFAULT_SPLIT_DURATION = 300.0  # s
+DEFAULT_SPLIT_SIZE_BYTES = 1_000_000_000
 
 #: topics of the simulator that are published latched (transient local, depth 1)
 LATCHED_SUFFIXES = ("gearbox/fault_state", "gearbox/description")

@@ -28,7 +28,8 @@ from typing import Any
 
 import yaml
 
-from ..model.config import ConfigError, GearboxConfig, load_config
+from ..model.config import ConfigError, GearboxConfig, SignalConfig, load_config
+from ..model.strict_yaml import YamlInputError, load_yaml
 from ..scenario import LIVE_PARAMETERS, apply_live_values, parse_scenario
 from ..session import SessionOptions
 from ..stream import fault_label_text
@@ -87,15 +88,29 @@ def grid_cases(
     return cases
 
 
+CASE_KEYS = ("id", "set", "seed", "duration", "scenario", "labels")
+#: longest signal one case may ask for (s), as for ``generate --duration``
+MAX_CASE_DURATION = 86400.0
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool)
+
+
 def load_cases(path: str | Path) -> list[Case]:
     """Cases from YAML: a list (or ``{cases: [...]}``) of mappings with ``set``
     (live parameters), and optionally ``id``, ``seed``, ``duration`` (s),
     ``scenario`` (a list of events, see :mod:`gearbox_sim_ros.scenario`) and
-    ``labels`` (free-form, copied to the index)."""
+    ``labels`` (free-form, copied to the index).
+
+    Checks the structure and types of every case (unknown keys, a string
+    where a number belongs, ...); :func:`validate_cases` checks the values
+    against a configuration. Raises :class:`ConfigError` naming the case.
+    """
     try:
-        data = yaml.safe_load(Path(path).read_text())
-    except (OSError, yaml.YAMLError) as error:
-        raise ConfigError(f"cases file {str(path)!r} cannot be read: {error}") from None
+        data = load_yaml(path, "cases file")
+    except YamlInputError as error:
+        raise ConfigError(str(error)) from None
     if isinstance(data, Mapping):
         data = data.get("cases")
     if not isinstance(data, list) or not data:
@@ -105,32 +120,105 @@ def load_cases(path: str | Path) -> list[Case]:
         where = f"{path}: case {i}"
         if not isinstance(raw, Mapping):
             raise ConfigError(f"{where} must be a mapping, got {raw!r}")
+        if "id" in raw:
+            where = f"{path}: case {i} (id {raw['id']!r})"
+        unknown = [k for k in raw if k not in CASE_KEYS]
+        if unknown:
+            raise ConfigError(
+                f"{where}: unknown key {unknown[0]!r}: allowed keys are {', '.join(CASE_KEYS)}"
+            )
         values = raw.get("set") or {}
         if not isinstance(values, Mapping):
-            raise ConfigError(f"{where}: 'set' must map live parameters to values")
-        for name in values:
+            raise ConfigError(f"{where}: set = {values!r} must map live parameters to values")
+        for name, value in values.items():
             if name not in LIVE_PARAMETERS:
                 raise ConfigError(
-                    f"{where}: unknown parameter {name!r}: allowed names are "
+                    f"{where}: set: unknown parameter {name!r}: allowed names are "
                     + ", ".join(LIVE_PARAMETERS)
                 )
-        case_id = str(raw.get("id") or f"{i:03d}")
-        if "/" in case_id or case_id in ("", ".", ".."):
+            if not _is_number(value):
+                lim = LIVE_PARAMETERS[name].limit()
+                raise ConfigError(
+                    f"{where}: set: {name} = {value!r} has the wrong type: expected a number, "
+                    f"{lim.low:g} <= value <= {lim.high:g} {LIVE_PARAMETERS[name].unit}".rstrip()
+                )
+        seed = raw.get("seed")
+        if seed is not None and (not _is_number(seed) or not float(seed).is_integer()):
+            raise ConfigError(
+                f"{where}: seed = {seed!r} has the wrong type: expected an integer, "
+                f"0 <= value <= {2**31 - 1}"
+            )
+        duration = raw.get("duration")
+        if duration is not None and (
+            not _is_number(duration) or not 0 < duration <= MAX_CASE_DURATION
+        ):
+            raise ConfigError(
+                f"{where}: duration = {duration!r} is out of range: allowed 0 < value <= "
+                f"{MAX_CASE_DURATION:g} s"
+            )
+        labels = raw.get("labels")
+        if labels is not None and not isinstance(labels, Mapping):
+            raise ConfigError(
+                f"{where}: labels = {labels!r} has the wrong type: expected a mapping "
+                "(name: value), copied to the index"
+            )
+        case_id = raw.get("id", f"{i:03d}")
+        if not isinstance(case_id, str | int) or isinstance(case_id, bool):
+            raise ConfigError(f"{where}: id = {case_id!r} must be text (a directory name)")
+        case_id = str(case_id)
+        if "/" in case_id or "\\" in case_id or case_id in ("", ".", ".."):
             raise ConfigError(f"{where}: id {case_id!r} must be a plain directory name")
         cases.append(
             Case(
                 case_id,
-                {k: float(v) for k, v in values.items()},
-                raw.get("seed"),
-                raw.get("duration"),
+                dict(values),
+                None if seed is None else int(seed),
+                None if duration is None else float(duration),
                 raw.get("scenario"),
-                dict(raw.get("labels") or {}),
+                dict(labels or {}),
             )  # fmt: skip
         )
     ids = [c.id for c in cases]
     if len(set(ids)) != len(ids):
         raise ConfigError(f"cases file {str(path)!r}: case ids must be unique")
     return cases
+
+
+def validate_cases(cases: Sequence[Case], base: GearboxConfig) -> None:
+    """Check every case against ``base`` before any runs: the live values (names,
+    types and ranges of :data:`~gearbox_sim_ros.scenario.LIVE_PARAMETERS`, the
+    config's limits and combinations), the seed, the duration and the scenario.
+
+    Raises :class:`ConfigError` naming the case id, the key and the allowed range.
+    """
+    seed_limit = next(
+        f.metadata["limit"] for f in dataclasses.fields(SignalConfig) if f.name == "seed"
+    )
+    for case in cases:
+        where = f"case {case.id!r}"
+        seed = case.seed
+        if seed is not None and (
+            not _is_number(seed)
+            or not float(seed).is_integer()
+            or not seed_limit.low <= seed <= seed_limit.high
+        ):
+            raise ConfigError(
+                f"{where}: seed = {seed!r} is out of range: allowed integers "
+                f"{int(seed_limit.low)} <= value <= {int(seed_limit.high)}"
+            )
+        if case.duration is not None and (
+            not _is_number(case.duration) or not 0 < case.duration <= MAX_CASE_DURATION
+        ):
+            raise ConfigError(
+                f"{where}: duration = {case.duration!r} is out of range: allowed 0 < value "
+                f"<= {MAX_CASE_DURATION:g} s"
+            )
+        try:
+            config = case_config(base, case)
+            if case.scenario is not None:
+                parse_scenario(case.scenario, config)
+        except ConfigError as error:
+            raise ConfigError(f"{where}: {error}") from None
 
 
 def case_config(base: GearboxConfig, case: Case) -> GearboxConfig:
@@ -289,10 +377,12 @@ def run_sweep(
     not started, and the index is written.
     """
     if workers < 1:
-        raise ValueError(f"workers = {workers} must be >= 1")
+        raise ConfigError(f"workers = {workers} is out of range: allowed value >= 1")
+    base = load_config(config_path) if config_path else GearboxConfig()
+    # every case is checked before anything is written: a typo must not cost a dataset
+    validate_cases(cases, base)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    base = load_config(config_path) if config_path else GearboxConfig()
     options = options or SessionOptions()
     previous = read_index(out)
     entries: dict[str, dict[str, Any]] = {}

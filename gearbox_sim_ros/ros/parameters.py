@@ -27,13 +27,16 @@ from rcl_interfaces.msg import (
 )
 
 from ..model.config import GearboxConfig, Limit, validate
+from ..recording.bag_writer import DEFAULT_SPLIT_DURATION, DEFAULT_SPLIT_SIZE_BYTES
 from ..scenario import LIVE_PARAMETERS, apply_live_values, live_values
+from .allowed_paths import DEFAULT_ALLOWED_DIRECTORIES
 
 _TYPES = {
     bool: ParameterType.PARAMETER_BOOL,
     int: ParameterType.PARAMETER_INTEGER,
     float: ParameterType.PARAMETER_DOUBLE,
     str: ParameterType.PARAMETER_STRING,
+    list: ParameterType.PARAMETER_STRING_ARRAY,  # of str
 }
 
 
@@ -42,7 +45,7 @@ class NodeParameter:
     """One declared parameter: its type, default, range and whether it is fixed."""
 
     name: str
-    kind: type  # bool, int, float or str
+    kind: type  # bool, int, float, str or list (of str)
     default: Any
     description: str
     read_only: bool = False
@@ -205,14 +208,22 @@ def node_parameters() -> list[NodeParameter]:
         ),
         NodeParameter(
             "record_directory", str, ".",
-            "directory in which each recording creates its bag directory",
+            "directory in which each recording creates its bag directory "
+            "(inside allowed_directories)",
         ),
         NodeParameter(
-            "record_split_duration", float, 0.0,
+            "allowed_directories", list, list(DEFAULT_ALLOWED_DIRECTORIES),
+            "the only directories (and below) where record_directory, scenario_file and the "
+            "load_scenario/start_recording services may read or write; relative to the "
+            "working directory at start, symlinks and .. resolved; fixed while running",
+            read_only=True,
+        ),
+        NodeParameter(
+            "record_split_duration", float, DEFAULT_SPLIT_DURATION,
             "start a new bag file after this duration (s, 0 = never)", low=0.0, high=1e6,
         ),
         NodeParameter(
-            "record_split_size_bytes", int, 0,
+            "record_split_size_bytes", int, DEFAULT_SPLIT_SIZE_BYTES,
             "start a new bag file after this size (bytes, 0 = never)", low=0, high=2**62,
         ),
     ]  # fmt: skip

@@ -33,7 +33,6 @@ import time
 import traceback
 from collections.abc import Sequence
 from datetime import datetime
-from pathlib import Path
 from typing import Any
 
 import rclpy
@@ -67,6 +66,7 @@ from ..stream import (
     TOPIC_TACHO,
     Publication,
 )
+from .allowed_paths import AllowedDirectories
 from .convert import message_class, time_from_ns, to_message
 from .pacing import PublishStats, Schedule
 from .parameters import (
@@ -76,6 +76,7 @@ from .parameters import (
     model_parameters,
     node_parameters,
 )
+from .params_file import check_params_files
 from .qos import clock_qos, diagnostics_qos, latched_qos, stream_qos
 
 NODE_NAME = "gearbox_sim"
@@ -112,6 +113,8 @@ class GearboxSimNode(Node):
         self._syncing = False
 
         node_values = self._declare(node_parameters())
+        # where callers may make the node read and write (see allowed_paths)
+        self._allowed = AllowedDirectories(node_values["allowed_directories"])
         base = load_config(node_values["config_file"] or None)
         model_values = self._declare(model_parameters(base))
         config = config_from_parameters(base, model_values)
@@ -183,7 +186,7 @@ class GearboxSimNode(Node):
             self._outbox: list[Publication] = [self.session.description_publication()]
 
         if node_values["scenario_file"]:
-            scenario = load_scenario(path=node_values["scenario_file"], config=config)
+            scenario = self._read_scenario("scenario_file", node_values["scenario_file"], config)
             self.session.load_scenario(scenario)
             self.get_logger().info(
                 f"scenario {node_values['scenario_file']}: {_scenario_summary(scenario)[1]}"
@@ -227,7 +230,11 @@ class GearboxSimNode(Node):
                     pending = self.session.pending_config()
                 scenario = None
                 if values.get("scenario_file"):
-                    scenario = load_scenario(path=values["scenario_file"], config=pending)
+                    scenario = self._read_scenario(
+                        "scenario_file", values["scenario_file"], pending
+                    )
+                if "record_directory" in values:
+                    self._allowed.check("record_directory", str(values["record_directory"]))
             except ConfigError as error:
                 return SetParametersResult(successful=False, reason=str(error))
             if "record" in values and bool(values["record"]) != (self._recorder is not None):
@@ -292,10 +299,12 @@ class GearboxSimNode(Node):
                     scenario = load_scenario(
                         text=request.scenario_yaml, config=self.session.pending_config()
                     )
-                else:
-                    scenario = load_scenario(
-                        path=request.scenario_path or None, config=self.session.pending_config()
+                elif request.scenario_path:
+                    scenario = self._read_scenario(
+                        "scenario_path", request.scenario_path, self.session.pending_config()
                     )
+                else:
+                    raise ConfigError("give scenario_yaml (the text) or scenario_path")
             except ConfigError as error:
                 response.success = False
                 response.message = str(error)
@@ -344,6 +353,12 @@ class GearboxSimNode(Node):
         self._sync_parameters()
         return response
 
+    def _read_scenario(self, name: str, path: str, config: Any) -> Scenario:
+        """A scenario file named by a caller: inside the allowed directories, and
+        its content never echoed back in an error (only positions and rules)."""
+        resolved = self._allowed.readable_file(name, path)
+        return load_scenario(path=resolved, config=config, echo=False)
+
     # ------------------------------------------------------------ recording
 
     def _start_recording(self, directory: str, values: dict[str, Any] | None = None) -> str:
@@ -353,8 +368,12 @@ class GearboxSimNode(Node):
         def value(name: str) -> Any:
             return values[name] if name in values else self.get_parameter(name).value
 
+        try:
+            parent = self._allowed.check("record_directory", directory)
+        except ConfigError as error:
+            self.get_logger().error(str(error))
+            return str(error)
         stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
-        parent = Path(directory).expanduser()
         path = parent / f"gearbox_sim_{stamp}"
         suffix = 1
         while path.exists():
@@ -595,8 +614,15 @@ class GearboxSimNode(Node):
 
 def main(args: list[str] | None = None) -> int:
     """Entry point ``gearbox_sim_node``: run until SIGINT or SIGTERM, then exit 0."""
-    # our own handlers: stop the simulation thread and close the bag before rclpy shuts down
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    # a missing or malformed parameter file: one line and exit 2 (rcl would print a
+    # multi-line error from C, or keep the last of two duplicate keys without a word)
+    try:
+        check_params_files(sys.argv if args is None else args)
+        # our own handlers: stop the simulation thread and close the bag before rclpy shuts down
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    except Exception as error:  # noqa: BLE001 - bad command line: say why, exit 2
+        print(f"{NODE_NAME}: error: {str(error).strip().splitlines()[0]}", file=sys.stderr)
+        return 2
     stop = threading.Event()
 
     def on_signal(signum: int, frame: Any) -> None:

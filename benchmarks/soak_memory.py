@@ -1,0 +1,167 @@
+"""Soak: the node's resident memory while it records at real time.
+
+Run (after ``bash scripts/setup.sh``)::
+
+    source scripts/env.sh
+    python benchmarks/soak_memory.py                       # 1 h, default splits
+    python benchmarks/soak_memory.py --duration 3600 --compare-unsplit
+    python benchmarks/soak_memory.py --duration 900 --warmup 600   # a shorter soak
+
+What is measured (a benchmark, not a test; it prints figures): the node is
+started from its entry point with the default parameter file and
+``record:=true``, and its RSS (``VmRSS`` in ``/proc/<pid>/status``) is read
+every ``--interval`` seconds. Reported per node: RSS at the end of the
+warm-up, at the end, the maximum, and the growth after the warm-up as the
+least-squares slope (MB per hour) with the RSS change end minus warm-up.
+
+``--compare-unsplit`` runs a second node at the same time, in its own
+namespace, recording one unsplit file (``record_split_duration:=0.0``,
+``record_split_size_bytes:=0``), so both figures come from the same minutes
+of the same machine.
+
+Why an unsplit recording grows: the MCAP writer (rosbags) keeps one chunk
+index record per MCAP chunk in memory until the file is closed, to write the
+summary section. The recorder closes a chunk every 64 KiB, so that loss on a
+crash is bounded; at the default rate that is about 30 chunks per second,
+~200 bytes each: ~6 kB/s, ~20 MB per hour per open file. The default split
+(300 s or 1 GB, see ``bag_writer.DEFAULT_SPLIT_DURATION``) closes the file
+and frees its index every 5 minutes, so RSS is flat once the first file has
+been closed (allocations of the next file reuse the freed memory).
+
+Completed split files are deleted as the soak goes (``--keep-bags`` keeps
+them): an hour is ~6.7 GB of bags.
+"""
+
+from __future__ import annotations
+
+import argparse
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from gearbox_sim_ros.ros.environment import ros_environment
+
+REPO = Path(__file__).resolve().parents[1]
+PARAMS = REPO / "config" / "gearbox_sim_node.yaml"
+NODE = Path(sys.executable).parent / "gearbox_sim_node"
+
+
+def rss_mb(pid: int) -> float:
+    """Resident set size of a process (MB = 1e6 bytes), from /proc/<pid>/status."""
+    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+        if line.startswith("VmRSS:"):
+            return int(line.split()[1]) * 1024 / 1e6
+    raise RuntimeError(f"no VmRSS for pid {pid}")
+
+
+def start_node(namespace: str, directory: Path, split: bool) -> subprocess.Popen:
+    args = [
+        str(NODE), "--ros-args", "--params-file", str(PARAMS), "-r", f"__ns:={namespace}",
+        "-p", "record:=true", "-p", f"record_directory:={directory}",
+        "-p", f"allowed_directories:=['{directory}']",
+    ]  # fmt: skip
+    if not split:
+        args += ["-p", "record_split_duration:=0.0", "-p", "record_split_size_bytes:=0"]
+    return subprocess.Popen(
+        args, env=ros_environment(), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True
+    )
+
+
+def prune_completed(directory: Path) -> None:
+    """Delete closed split files (the open one is still staged in .part_<k>/)."""
+    for path in directory.glob("gearbox_sim_*/*.mcap"):
+        path.unlink(missing_ok=True)
+
+
+def summarize(name: str, times: list[float], rss: list[float], warmup: float) -> None:
+    t = np.asarray(times)
+    r = np.asarray(rss)
+    after = t >= warmup
+    if after.sum() < 3:
+        print(f"{name}: too few samples after the warm-up ({after.sum()})")
+        return
+    slope = np.polyfit(t[after] / 3600.0, r[after], 1)[0]
+    at_warmup = r[after][0]
+    print(
+        f"{name}: RSS {r[0]:.1f} MB at the first sample, {at_warmup:.1f} MB at "
+        f"{t[after][0]:.0f} s (end of warm-up), {r[-1]:.1f} MB at {t[-1]:.0f} s, max {r.max():.1f}"
+        f" MB; after the warm-up: {r[-1] - at_warmup:+.2f} MB, slope {slope:+.2f} MB/h"
+    )
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--duration", type=float, default=3600.0, help="s of recording")
+    parser.add_argument("--warmup", type=float, default=600.0, help="s left out of the fit")
+    parser.add_argument("--interval", type=float, default=10.0, help="s between RSS samples")
+    parser.add_argument("--compare-unsplit", action="store_true", help="also an unsplit node")
+    parser.add_argument("--keep-bags", action="store_true", help="do not delete split files")
+    parser.add_argument("--csv", metavar="FILE", help="write the samples (t, rss per node)")
+    args = parser.parse_args()
+    ros_environment()
+    work = Path(tempfile.mkdtemp(prefix="gearbox_soak_"))
+    runs = {"split (default)": ("/soak_split", True)}
+    if args.compare_unsplit:
+        runs["unsplit"] = ("/soak_unsplit", False)
+    procs = {}
+    for name, (namespace, split) in runs.items():
+        directory = work / namespace.strip("/")
+        directory.mkdir()
+        procs[name] = (start_node(namespace, directory, split), directory)
+    pids = [p.pid for p, _ in procs.values()]
+    print(f"soak: {args.duration:g} s, bags under {work}, nodes {pids}")
+    samples: dict[str, list[float]] = {name: [] for name in procs}
+    times: list[float] = []
+    start = time.monotonic()
+    stopped = False
+
+    def on_signal(signum: int, frame: object) -> None:
+        nonlocal stopped
+        stopped = True
+
+    signal.signal(signal.SIGINT, on_signal)
+    try:
+        while not stopped and time.monotonic() - start < args.duration:
+            time.sleep(min(args.interval, max(0.0, args.duration - (time.monotonic() - start))))
+            for name, (proc, _) in procs.items():
+                if proc.poll() is not None:
+                    print(f"{name}: node exited with {proc.returncode}: {proc.stderr.read()}")
+                    return 1
+            times.append(time.monotonic() - start)
+            for name, (proc, directory) in procs.items():
+                samples[name].append(rss_mb(proc.pid))
+                if name.startswith("split") and not args.keep_bags:
+                    prune_completed(directory)
+            if len(times) % 30 == 0:
+                now = ", ".join(f"{n} {s[-1]:.1f} MB" for n, s in samples.items())
+                print(f"  {times[-1]:6.0f} s: {now}", flush=True)
+    finally:
+        for proc, _ in procs.values():
+            if proc.poll() is None:
+                proc.send_signal(signal.SIGINT)
+        for proc, _ in procs.values():
+            try:
+                proc.wait(timeout=60)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+    if args.csv:
+        with open(args.csv, "w") as f:
+            f.write("t_s," + ",".join(samples) + "\n")
+            for i, t in enumerate(times):
+                f.write(f"{t:.1f}," + ",".join(f"{samples[n][i]:.3f}" for n in samples) + "\n")
+    for name in procs:
+        summarize(name, times, samples[name], args.warmup)
+    if not args.keep_bags:
+        import shutil
+
+        shutil.rmtree(work, ignore_errors=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
