@@ -11,7 +11,11 @@ import time
 from pathlib import Path
 
 from ..model.config import ConfigError
-from ..recording.bag_writer import RecordingError
+from ..recording.bag_writer import (
+    DEFAULT_SPLIT_DURATION,
+    DEFAULT_SPLIT_SIZE_BYTES,
+    RecordingError,
+)
 from ..recording.generate import generate_bag, graceful_stop
 from ..scenario import load_scenario
 from ..session import SessionOptions
@@ -33,10 +37,14 @@ def add_bag_options(parser: argparse.ArgumentParser) -> None:
     group.add_argument(
         "--start-ns", type=int, default=0, help="stamp of sample 0 (ns since the epoch, default 0)"
     )
-    group.add_argument("--split-duration", type=float, default=0.0, help="split files every S s")
     group.add_argument(
-        "--split-size-mb", type=float, default=0.0, help="split files at this size (MB)"
-    )
+        "--split-duration", type=float, default=DEFAULT_SPLIT_DURATION,
+        help=f"start a new file every S s (default {DEFAULT_SPLIT_DURATION:g}, 0 = never)",
+    )  # fmt: skip
+    group.add_argument(
+        "--split-size-mb", type=float, default=DEFAULT_SPLIT_SIZE_BYTES / 1e6,
+        help=f"or at this size (MB, default {DEFAULT_SPLIT_SIZE_BYTES / 1e6:g}, 0 = never)",
+    )  # fmt: skip
     group.add_argument("--zstd", action="store_true", help="zstd-compress the MCAP chunks")
     group.add_argument(
         "--namespace", default="/", help="namespace of the topics (default /: /gearbox/accel)"

@@ -130,6 +130,9 @@ def _error(path: Path, action: str, error: BaseException) -> RecordingError:
             cause = "no space left on device (disk full)"
         elif error.errno == errno.EFBIG:
             cause = "file too large (file-size limit reached)"
+        if action == "write" and error.errno in (errno.ENOSPC, errno.EFBIG, errno.EDQUOT):
+            # what was written up to the last flushed chunk is still there
+            cause += f"; make it readable with: gearbox-sim recover {path} --out DIR"
         code = error.errno
     else:
         cause, code = str(error), None

@@ -14,6 +14,7 @@ MCAP files in the directory are handled the same way.
 
 from __future__ import annotations
 
+import errno
 import re
 import shutil
 import struct
@@ -121,11 +122,14 @@ def _custom_data(bag: Path) -> dict[str, str]:
     return {str(k): str(v) for k, v in custom.items()}
 
 
-def recover_bag(path: str | Path) -> RecoveryReport:
-    """Rebuild ``path`` in place into a complete, readable bag; returns what was done.
+def recover_bag(path: str | Path, out: str | Path | None = None) -> RecoveryReport:
+    """Rebuild ``path`` into a complete, readable bag; returns what was done.
 
-    Files are renamed to ``NAME_<k>.mcap`` in order; the original unfinished
-    files are removed only once their replacement is complete.
+    In place (``out`` None): files are renamed to ``NAME_<k>.mcap`` in order;
+    the original unfinished files are removed only once their replacement is
+    complete. With ``out``: the bag is rebuilt in the new directory ``out``
+    (``OUT_<k>.mcap``, complete files copied) and ``path`` is left as it is;
+    this is the way after a full disk, where rebuilding in place has no room.
     """
     bag = Path(path)
     if not bag.is_dir():
@@ -133,17 +137,37 @@ def recover_bag(path: str | Path) -> RecoveryReport:
     sources = _candidate_files(bag)
     if not sources:
         raise RecordingError(2, f"cannot recover bag {str(bag)!r}: it holds no .mcap file")
+    dest = bag if out is None else Path(out)
+    in_place = dest.resolve() == bag.resolve()
+    if not in_place:
+        if dest.exists() and (not dest.is_dir() or any(dest.iterdir())):
+            raise RecordingError(
+                17, f"cannot recover bag {str(bag)!r} into {str(dest)!r}: it exists already"
+            )
+        if bag.resolve() in dest.resolve().parents:
+            raise RecordingError(
+                22, f"cannot recover bag {str(bag)!r} into {str(dest)!r}: it is inside the bag"
+            )
     custom = _custom_data(bag)
-    report = RecoveryReport(bag)
+    report = RecoveryReport(dest)
     hashes: dict[str, str] = {}
-    work = bag / ".recovering"
+    work = dest / ".recovering"
+    created_dest = False
     try:
+        if not in_place and not dest.exists():
+            dest.mkdir(parents=True)
+            created_dest = True
         shutil.rmtree(work, ignore_errors=True)
         work.mkdir()
         staged: list[tuple[Path, Path | None]] = []  # (new file, original to remove)
         for k, source in enumerate(sources):
             if mcap_is_complete(source):
-                staged.append((source, None))
+                if in_place:
+                    staged.append((source, None))
+                else:
+                    copy = work / f"copy{k}.mcap"
+                    shutil.copyfile(source, copy)
+                    staged.append((copy, None))
                 report.files.append(
                     FileReport(str(source.relative_to(bag)), "", True, _count(source))
                 )
@@ -155,19 +179,21 @@ def recover_bag(path: str | Path) -> RecoveryReport:
             report.files.append(
                 FileReport(str(source.relative_to(bag)), "", False, messages, dropped)
             )
+            original = source if in_place else None
             if messages:
-                staged.append((tmp / f"file{k}_0.mcap", source))
+                staged.append((tmp / f"file{k}_0.mcap", original))
             else:
                 # killed right after a split: the file held no message, leave it out
-                staged.append((Path(), source))
+                staged.append((Path(), original))
         # move into place only now: a failure above leaves the bag as it was
         final: list[Path] = []
         for (new, original), entry in zip(staged, report.files, strict=True):
             if new == Path():
-                original.unlink()
-                entry.target = "(empty, removed)"
+                if original is not None:
+                    original.unlink()
+                entry.target = "(empty, removed)" if in_place else "(empty, left out)"
                 continue
-            target = bag / f"{bag.name}_{len(final)}.mcap"
+            target = dest / f"{dest.name}_{len(final)}.mcap"
             entry.target = target.name
             if new != target:
                 if target.exists() and original is not None and target != original:
@@ -176,12 +202,24 @@ def recover_bag(path: str | Path) -> RecoveryReport:
             if original is not None and original.exists() and original != target:
                 original.unlink()
             final.append(target)
-        for part in bag.glob(f"{PART_PREFIX}*"):
-            shutil.rmtree(part, ignore_errors=True)
+        if in_place:
+            for part in bag.glob(f"{PART_PREFIX}*"):
+                shutil.rmtree(part, ignore_errors=True)
         shutil.rmtree(work, ignore_errors=True)
-        write_metadata_from_files(bag, final, custom)
+        write_metadata_from_files(dest, final, custom)
     except OSError as error:
-        raise _error(bag, "recover", error) from None
+        # free what the attempt took (it matters on a full disk) and say what to do
+        shutil.rmtree(work, ignore_errors=True)
+        if created_dest:
+            shutil.rmtree(dest, ignore_errors=True)
+        failure = _error(bag, "recover", error)
+        if in_place and error.errno in (errno.ENOSPC, errno.EFBIG, errno.EDQUOT):
+            failure = RecordingError(
+                error.errno,
+                f"{failure}; nothing was changed: rebuild it on another disk with "
+                f"gearbox-sim recover {bag} --out DIR",
+            )
+        raise failure from None
     return report
 
 

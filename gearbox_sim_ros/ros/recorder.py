@@ -38,7 +38,12 @@ from rclpy.utilities import remove_ros_args
 from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability
 from rosbags.interfaces import QosTime as RosbagsQosTime
 
-from ..recording.bag_writer import BagRecorder, RecordingError
+from ..recording.bag_writer import (
+    DEFAULT_SPLIT_DURATION,
+    DEFAULT_SPLIT_SIZE_BYTES,
+    BagRecorder,
+    RecordingError,
+)
 from ..recording.typestore import ensure_type
 
 #: topics every node has; recorded only when named explicitly
@@ -178,8 +183,14 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--all", action="store_true", help="record every topic (not /rosout)")
     parser.add_argument("--out", "-o", required=True, metavar="DIR", help="bag directory")
     parser.add_argument("--duration", type=float, default=0.0, help="stop after S s (0 = never)")
-    parser.add_argument("--split-duration", type=float, default=0.0, help="split files every S s")
-    parser.add_argument("--split-size-mb", type=float, default=0.0, help="split at this size (MB)")
+    parser.add_argument(
+        "--split-duration", type=float, default=DEFAULT_SPLIT_DURATION,
+        help=f"start a new file every S s (default {DEFAULT_SPLIT_DURATION:g}, 0 = never)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--split-size-mb", type=float, default=DEFAULT_SPLIT_SIZE_BYTES / 1e6,
+        help=f"or at this size (MB, default {DEFAULT_SPLIT_SIZE_BYTES / 1e6:g}, 0 = never)",
+    )  # fmt: skip
     parser.add_argument("--zstd", action="store_true", help="zstd-compress the MCAP chunks")
     parser.add_argument(
         "--discovery-period", type=float, default=0.5, help="re-scan the graph every S s"
@@ -200,6 +211,9 @@ def main(argv: list[str] | None = None) -> int:
             args.out, {"gearbox_sim.source": "gearbox_recorder"}, args.split_duration,
             int(args.split_size_mb * 1e6), compression="zstd" if args.zstd else None,
         )  # fmt: skip
+    except ValueError as error:  # a negative split
+        print(f"gearbox_recorder: error: {error}", file=sys.stderr)
+        return 2
     except RecordingError as error:
         print(f"gearbox_recorder: error: {error}", file=sys.stderr)
         return 1
