@@ -78,6 +78,48 @@ def prune_completed(directory: Path) -> None:
         path.unlink(missing_ok=True)
 
 
+def writer_index_growth(seconds: float = 30.0) -> None:
+    """Attribute the growth: what an unsplit BagRecorder holds per hour of the node's stream.
+
+    Writes ``seconds`` of the default stream (three simulated steps reused, so
+    only the writer is measured) and reports, with tracemalloc, the memory
+    still held afterwards and the number of MCAP chunk index records rosbags
+    keeps for the file's summary.
+    """
+    import tracemalloc
+
+    from gearbox_sim_ros.model.config import GearboxConfig
+    from gearbox_sim_ros.recording.bag_writer import BagRecorder
+    from gearbox_sim_ros.session import SimulationSession
+
+    session = SimulationSession(GearboxConfig())
+    steps = [session.step() for _ in range(3)]
+    with tempfile.TemporaryDirectory() as tmp:
+        bag = BagRecorder(Path(tmp) / "bag")
+        for pub in session.initial_publications():
+            bag.write(pub, 0)
+        tracemalloc.start()
+        before = tracemalloc.take_snapshot()
+        n = round(seconds / session.options.chunk_duration)
+        for i in range(n):
+            for pub in steps[i % 3]:
+                bag.write(pub, int(i * session.options.chunk_duration * 1e9))
+        after = tracemalloc.take_snapshot()
+        tracemalloc.stop()
+        chunks = len(bag._writer.storage.chunks)  # rosbags 0.11 internals, as bag_writer uses
+        bag.close()
+    stats = after.compare_to(before, "filename")
+    held = sum(st.size_diff for st in stats)
+    in_rosbags = sum(st.size_diff for st in stats if "rosbags" in st.traceback[0].filename)
+    per_hour = 3600.0 / seconds
+    print(
+        f"writer, unsplit, {seconds:g} s of stream: {chunks} MCAP chunk index records held "
+        f"({chunks / seconds:.0f}/s); Python memory held {held / 1e3:.0f} kB, "
+        f"{in_rosbags / 1e3:.0f} kB of it in rosbags -> {held * per_hour / 1e6:.1f} MB per hour "
+        "of an open file"
+    )
+
+
 def summarize(name: str, times: list[float], rss: list[float], warmup: float) -> None:
     t = np.asarray(times)
     r = np.asarray(rss)
@@ -102,7 +144,12 @@ def main() -> int:
     parser.add_argument("--compare-unsplit", action="store_true", help="also an unsplit node")
     parser.add_argument("--keep-bags", action="store_true", help="do not delete split files")
     parser.add_argument("--csv", metavar="FILE", help="write the samples (t, rss per node)")
+    parser.add_argument(
+        "--no-attribution", action="store_true", help="skip the in-process writer measurement"
+    )
     args = parser.parse_args()
+    if not args.no_attribution:
+        writer_index_growth()
     ros_environment()
     work = Path(tempfile.mkdtemp(prefix="gearbox_soak_"))
     runs = {"split (default)": ("/soak_split", True)}
