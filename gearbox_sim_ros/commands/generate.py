@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import argparse
+import math
+import re
 import signal
 import sys
 import time
@@ -10,7 +12,11 @@ from pathlib import Path
 
 from ..frames import namespace_frame_prefix
 from ..model.config import ConfigError
-from ..recording.bag_writer import RecordingError
+from ..recording.bag_writer import (
+    DEFAULT_SPLIT_DURATION,
+    DEFAULT_SPLIT_SIZE_BYTES,
+    RecordingError,
+)
 from ..recording.generate import generate_bag, graceful_stop
 from ..scenario import load_scenario
 from ..session import SessionOptions
@@ -35,10 +41,14 @@ def add_bag_options(parser: argparse.ArgumentParser) -> None:
         "bag (each case's bag, in a sweep) starts, as a recording would. Give it for "
         "reproducible stamps",
     )  # fmt: skip
-    group.add_argument("--split-duration", type=float, default=0.0, help="split files every S s")
     group.add_argument(
-        "--split-size-mb", type=float, default=0.0, help="split files at this size (MB)"
-    )
+        "--split-duration", type=float, default=DEFAULT_SPLIT_DURATION,
+        help=f"start a new file every S s (default {DEFAULT_SPLIT_DURATION:g}, 0 = never)",
+    )  # fmt: skip
+    group.add_argument(
+        "--split-size-mb", type=float, default=DEFAULT_SPLIT_SIZE_BYTES / 1e6,
+        help=f"or at this size (MB, default {DEFAULT_SPLIT_SIZE_BYTES / 1e6:g}, 0 = never)",
+    )  # fmt: skip
     group.add_argument("--zstd", action="store_true", help="zstd-compress the MCAP chunks")
     group.add_argument(
         "--namespace", default="/", help="namespace of the topics (default /: /gearbox/accel)"
@@ -48,6 +58,34 @@ def add_bag_options(parser: argparse.ArgumentParser) -> None:
         help="prefix of the frame ids (default: from the namespace, as the node does: "
         "gearbox in /, line1/gearbox in /line1)",
     )  # fmt: skip
+
+
+# a ROS namespace: absolute, tokens of letters, digits and underscores not starting
+# with a digit (rcl's rules), so a namespace never becomes a path like ../../etc
+_NAMESPACE = re.compile(r"^/(?:[A-Za-z_][A-Za-z0-9_]*(?:/[A-Za-z_][A-Za-z0-9_]*)*)?$")
+
+
+def check_bag_options(args: argparse.Namespace) -> None:
+    """Reject impossible bag options before anything is written (ConfigError, rc 2)."""
+    checks = (
+        # the node's ranges for the same settings (ros/parameters.py)
+        ("--chunk-duration", args.chunk_duration, 0.001, 10.0, "s"),
+        ("--fault-period", args.fault_period, 0.0, 3600.0, "s"),
+        ("--split-duration", args.split_duration, 0.0, 1e6, "s (0 = never)"),
+        ("--split-size-mb", args.split_size_mb, 0.0, 1e6, "MB (0 = never)"),
+    )
+    for name, value, low, high, unit in checks:
+        if not math.isfinite(value) or not low <= value <= high:
+            raise ConfigError(
+                f"{name} = {value!r} is out of range: allowed {low:g} <= value <= {high:g} {unit}"
+            )
+    if args.start_ns is not None and args.start_ns < 0:
+        raise ConfigError(f"--start-ns = {args.start_ns} is out of range: allowed value >= 0 ns")
+    if not _NAMESPACE.match(args.namespace):
+        raise ConfigError(
+            f"--namespace = {args.namespace!r} is not a ROS namespace: allowed '/' or "
+            "/name[/name...] with names of letters, digits and _, not starting with a digit"
+        )
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -81,6 +119,7 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError(
             f"--duration = {args.duration} is out of range: allowed 0 < value <= 86400 s"
         )
+    check_bag_options(args)
     options = session_options(args)
     scenario = scenario_text = None
     if args.scenario:

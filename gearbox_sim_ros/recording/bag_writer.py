@@ -53,6 +53,14 @@ FLUSH_INTERVAL = 1.0  # s of log time after which a pending chunk is closed anyw
 # default offered QoS depth of the signal topics: what the node offers (5 s of 0.1 s chunks)
 STREAM_DEPTH = stream_depth(0.1)
 PART_PREFIX = ".part_"
+#: default split of recordings: a new file every 5 minutes or 1 GB, whichever comes first.
+#: At the node's default rate (~1.9 MB/s) 5 min is ~560 MB: a file small enough to copy,
+#: open in Foxglove or lose to a crash, and few enough files per hour (12). The same
+#: magnitudes ros2 bag users pass as --max-bag-duration / --max-bag-size (it has no
+#: default split). Splitting also bounds the writer's memory: the MCAP chunk index
+#: of a file is kept until the file is closed (see benchmarks/soak_memory.py).
+DEFAULT_SPLIT_DURATION = 300.0  # s
+DEFAULT_SPLIT_SIZE_BYTES = 1_000_000_000
 
 #: topics of the simulator that are published latched (transient local, depth 1)
 LATCHED_SUFFIXES = ("gearbox/fault_state", "gearbox/description", "/tf_static")
@@ -128,6 +136,9 @@ def _error(path: Path, action: str, error: BaseException) -> RecordingError:
             cause = "no space left on device (disk full)"
         elif error.errno == errno.EFBIG:
             cause = "file too large (file-size limit reached)"
+        if action == "write" and error.errno in (errno.ENOSPC, errno.EFBIG, errno.EDQUOT):
+            # what was written up to the last flushed chunk is still there
+            cause += f"; make it readable with: gearbox-sim recover {path} --out DIR"
         code = error.errno
     else:
         cause, code = str(error), None
