@@ -53,6 +53,8 @@ gearbox_sim:
     history_duration: 5.0      # s of chunks kept for slow reliable subscribers (QoS depth)
     fault_period: 1.0          # s (simulated) between fault-state repeats (0 = only on change)
     diagnostics_period: 1.0    # s (wall clock) between /diagnostics messages
+    channel_stats: true        # gearbox/stats: RMS, peak, kurtosis, crest per channel, per chunk
+    preview_rate: 200.0        # points/s of gearbox/preview (min/max/mean/RMS per 256-sample bin; 0 = off)
 
     # ---- scenario (live) -------------------------------------------------
     scenario_file: ""          # timed fault changes (YAML) started at the next chunk boundary

@@ -17,6 +17,7 @@ from .model.config import ConfigError, GearboxConfig
 from .model.simulator import GearboxSimulator
 from .scenario import Scenario, apply_live_values
 from .stream import (
+    TOPIC_ACCEL,
     FaultLabel,
     Publication,
     chunk_publications,
@@ -25,6 +26,7 @@ from .stream import (
     fault_publication,
     sample_stamp_ns,
 )
+from .summaries import PreviewDecimator, channel_stats_publication, preview_bin_samples
 
 
 @dataclass(frozen=True)
@@ -35,6 +37,8 @@ class SessionOptions:
     fault_period: float = 1.0  # s between repeats of the fault state (0 = only on change)
     frame_prefix: str = "gearbox"
     warmup: float = 0.1  # s simulated and discarded before sample 0
+    channel_stats: bool = True  # a ChannelStats per accel chunk (summaries.py)
+    preview_rate: float = 200.0  # SignalPreview points per second (0 = no preview)
 
     def __post_init__(self) -> None:
         if not 0.001 <= self.chunk_duration <= 10.0:
@@ -46,6 +50,11 @@ class SessionOptions:
             raise ConfigError(
                 f"fault_period = {self.fault_period!r} is out of range: allowed "
                 "0 <= value <= 3600 s"
+            )
+        if not 0.0 <= self.preview_rate <= 10000.0:
+            raise ConfigError(
+                f"preview_rate = {self.preview_rate!r} is out of range: allowed "
+                "0 <= value <= 10000 Hz"
             )
 
 
@@ -73,6 +82,13 @@ class SimulationSession:
         self.chunk_samples = max(1, round(self.options.chunk_duration * self.simulator.sample_rate))
         self._pending: dict[str, Any] = {}
         self._pending_labels: list[str] = []
+        self._preview = (
+            PreviewDecimator(
+                preview_bin_samples(self.simulator.sample_rate, self.options.preview_rate),
+            )
+            if self.options.preview_rate > 0
+            else None
+        )
         self._begin()
 
     def _begin(self) -> None:
@@ -84,6 +100,8 @@ class SimulationSession:
         self._last_fault_publish: int | None = None  # sample index of the last fault state
         self._announce = True
         self.last_error: str | None = None  # a scenario change dropped at the last step
+        if self._preview is not None:
+            self._preview.reset()
 
     # ------------------------------------------------------------ state
 
@@ -176,8 +194,9 @@ class SimulationSession:
         """Apply what is due, simulate one chunk, and return what to publish.
 
         The fault state comes first when it changed (or is due for its periodic
-        repeat), then the accel, mesh and tacho chunks. A scenario value that
-        turns out invalid with the live changes is dropped with its error in
+        repeat), then the accel chunk's statistics and preview points
+        (``summaries.py``, if enabled), then the accel, mesh and tacho chunks. A
+        scenario value that turns out invalid with the live changes is dropped with its error in
         :attr:`last_error`; the run goes on.
         """
         self.last_error = None
@@ -197,9 +216,14 @@ class SimulationSession:
             self._last_fault_publish = index
             self._announce = False
         chunk = self.simulator.advance(self.chunk_samples)
-        publications.extend(
-            chunk_publications(chunk, self.start_ns, self._label.id, self.options.frame_prefix)
-        )
+        chunks = chunk_publications(chunk, self.start_ns, self._label.id, self.options.frame_prefix)
+        accel = next(p for p in chunks if p.topic == TOPIC_ACCEL)
+        if self.options.channel_stats:
+            publications.append(channel_stats_publication(accel))
+        if self._preview is not None:
+            publications.extend(self._preview.push(accel, self.start_ns))
+        # the signal chunks last: the node and the generator log a step at its last stamp
+        publications.extend(chunks)
         return publications
 
     def _apply(self, values: dict[str, Any], labels: list[str]) -> bool:

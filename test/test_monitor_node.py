@@ -194,6 +194,11 @@ def test_monitor_goes_from_ok_to_warn_when_a_spall_is_injected():
         assert {"rms", "kurtosis", "crest_factor", "f_r1_envelope", "fm4", "ser"} <= set(names)
         shaft = healthy[-1].values[names.index("shaft_frequency")]
         assert shaft == pytest.approx(25.0, rel=1e-3)  # from the tacho angle, 1500 rpm
+        # the by-name form carries the same numbers, with units
+        by_name = {i.name: i for i in healthy[-1].indicators}
+        assert list(by_name) == names
+        assert by_name["shaft_frequency"].value == shaft and by_name["shaft_frequency"].unit == "Hz"
+        assert by_name["rms"].unit == "m/s^2" and by_name["kurtosis"].unit == "-"
         assert healthy[-1].source_channel == "sensor1_x"
         assert healthy[-1].window_duration == pytest.approx(1.0)
         spin_until(lambda: any(d.level == DiagnosticStatus.OK for d in diags), 10.0, "OK diag")

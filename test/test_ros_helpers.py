@@ -68,12 +68,13 @@ def test_publications_become_messages():
     assert fault.label == "healthy" and fault.id == 0
     session.step()
     pubs = session.step()
-    accel = to_message(pubs[0])
+    accel_pub = next(p for p in pubs if p.topic == "gearbox/accel")
+    accel = to_message(accel_pub)
     assert accel.first_sample_index == 5120
     assert time_to_ns(accel.header.stamp) == sample_stamp_ns(session.start_ns, 5120, 51200.0)
     assert isinstance(accel.data, array.array) and accel.data.typecode == "f"
-    np.testing.assert_array_equal(np.frombuffer(accel.data, np.float32), pubs[0].fields["data"])
-    assert list(accel.channel_names) == pubs[0].fields["channel_names"]
+    np.testing.assert_array_equal(np.frombuffer(accel.data, np.float32), accel_pub.fields["data"])
+    assert list(accel.channel_names) == accel_pub.fields["channel_names"]
 
 
 def test_client_values():

@@ -561,14 +561,30 @@ def _time(store: Typestore, stamp_ns: int) -> Any:
     return cls(sec=sec, nanosec=nanosec)
 
 
+def _sequence_type(store: Typestore, type_name: str, field: str) -> str:
+    """The element type of a field holding nested messages (``pkg/msg/Name``)."""
+    for name, desc in store.fielddefs[type_name][1]:
+        if name == field:
+            (_, element), _ = desc[1]  # (ARRAY|SEQUENCE, ((NAME, 'pkg/msg/Name'), count))
+            return str(element)
+    raise KeyError(f"{type_name} has no field {field!r}")
+
+
 def build_message(type_name: str, fields: Mapping[str, Any], store: Typestore) -> Any:
-    """A rosbags message object from a Publication's field dict."""
+    """A rosbags message object from a Publication's field dict.
+
+    Nested messages are given as lists of field dicts (see ``summaries.py``).
+    """
     values = dict(fields)
     header = values.get("header")
     if isinstance(header, Mapping):
         values["header"] = store.types["std_msgs/msg/Header"](
             stamp=_time(store, header["stamp_ns"]), frame_id=header["frame_id"]
         )
+    for name, value in values.items():
+        if isinstance(value, list) and value and isinstance(value[0], Mapping):
+            element = _sequence_type(store, type_name, name)
+            values[name] = [build_message(element, item, store) for item in value]
     return store.types[type_name](**values)
 
 

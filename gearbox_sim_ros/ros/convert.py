@@ -58,13 +58,30 @@ def _value(value: Any) -> Any:
     return value
 
 
-def to_message(publication: Publication) -> Any:
-    """Build the rclpy message of one publication."""
-    msg = message_class(publication.type_name)()
-    for name, value in publication.fields.items():
+@cache
+def _nested_class(owner: type, field: str) -> type:
+    """The message class of a field holding nested messages, e.g. ``ChannelStat[]``."""
+    spec = owner.get_fields_and_field_types()[field]  # 'sequence<pkg/Name>' or 'pkg/Name[4]'
+    if spec.startswith("sequence<"):
+        spec = spec[len("sequence<") : spec.index(">")]
+    spec = spec.split("[", 1)[0]
+    package, name = spec.split("/")
+    return message_class(f"{package}/msg/{name}")
+
+
+def _fill(msg: Any, fields: dict[str, Any]) -> Any:
+    for name, value in fields.items():
         if name == "header":
             msg.header.stamp = time_from_ns(value["stamp_ns"])
             msg.header.frame_id = value["frame_id"]
+        elif isinstance(value, list) and value and isinstance(value[0], dict):
+            cls = _nested_class(type(msg), name)  # nested messages as field dicts
+            setattr(msg, name, [_fill(cls(), item) for item in value])
         else:
             setattr(msg, name, _value(value))
     return msg
+
+
+def to_message(publication: Publication) -> Any:
+    """Build the rclpy message of one publication (nested messages given as lists of dicts)."""
+    return _fill(message_class(publication.type_name)(), publication.fields)

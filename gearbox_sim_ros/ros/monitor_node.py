@@ -21,6 +21,7 @@ shaft_frequency    pinion shaft frequency used (from the tacho angle, or      Hz
 =================  =========================================================  =======
 
 It publishes ``gearbox_sim_msgs/ConditionIndicators`` on ``gearbox/indicators``
+(``names``/``values`` and the same as ``indicators``, named structs with units)
 and a ``diagnostic_msgs/DiagnosticArray`` on ``/diagnostics`` with the level.
 
 Levels. ``threshold_mode: ratio`` (default): the first ``baseline_windows``
@@ -51,7 +52,12 @@ from typing import Any
 import numpy as np
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from gearbox_sim_msgs.msg import ConditionIndicators, GearboxDescription, SignalChunk
+from gearbox_sim_msgs.msg import (
+    ConditionIndicators,
+    GearboxDescription,
+    NamedValue,
+    SignalChunk,
+)
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
@@ -547,6 +553,11 @@ class GearboxMonitorNode(Node):
             numbers.append(r)
         msg.names = names
         msg.values = [float(v) for v in numbers]
+        # the same by name (Foxglove/PlotJuggler select a struct field by name, not an index)
+        msg.indicators = [
+            NamedValue(name=n, value=float(v), unit=UNITS.get(n, "-"))
+            for n, v in zip(names, numbers, strict=True)
+        ]
         msg.level = result.level
         msg.message = f"{LEVEL_NAMES[result.level]}: {result.message}"
         self.pub_indicators.publish(msg)

@@ -187,6 +187,17 @@ def node_parameters() -> list[NodeParameter]:
             read_only=True, low=0.0, high=10.0,
         ),
         NodeParameter(
+            "channel_stats", bool, True,
+            "publish gearbox/stats (ChannelStats: RMS, peak, kurtosis, crest per channel) "
+            "with every accel chunk", read_only=True,
+        ),
+        NodeParameter(
+            "preview_rate", float, 200.0,
+            "points per second of gearbox/preview (SignalPreview: min/max/mean/RMS per "
+            "channel over each bin of sample_rate/preview_rate samples; 0 = off)",
+            read_only=True, low=0.0, high=10000.0,
+        ),
+        NodeParameter(
             "frame_prefix", str, "gearbox",
             "prefix of the frame ids (gearbox/sensor1, gearbox/pinion, ...)", read_only=True,
         ),

@@ -67,6 +67,7 @@ from ..stream import (
     TOPIC_TACHO,
     Publication,
 )
+from ..summaries import CHANNEL_STATS, SIGNAL_PREVIEW, TOPIC_PREVIEW, TOPIC_STATS
 from .convert import message_class, time_from_ns, to_message
 from .pacing import PublishStats, Schedule
 from .parameters import (
@@ -121,6 +122,8 @@ class GearboxSimNode(Node):
             fault_period=float(node_values["fault_period"]),
             frame_prefix=str(node_values["frame_prefix"]),
             warmup=float(node_values["warmup"]),
+            channel_stats=bool(node_values["channel_stats"]),
+            preview_rate=float(node_values["preview_rate"]),
         )
         self._rate_factor = float(node_values["rate_factor"])
         self._diag_period = float(node_values["diagnostics_period"])
@@ -149,6 +152,13 @@ class GearboxSimNode(Node):
             TOPIC_DESCRIPTION: self.create_publisher(
                 message_class(GEARBOX_DESCRIPTION), TOPIC_DESCRIPTION, latched_qos()
             ),
+            # time-series views of the accel chunks (summaries.py)
+            TOPIC_STATS: self.create_publisher(message_class(CHANNEL_STATS), TOPIC_STATS, stream),
+            TOPIC_PREVIEW: self.create_publisher(
+                message_class(SIGNAL_PREVIEW), TOPIC_PREVIEW,
+                stream_qos(1.0 / max(options.preview_rate, 1.0),
+                           float(node_values["history_duration"])),
+            ),  # fmt: skip
         }
         self._diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", diagnostics_qos())
         # anything but real time: consumers follow the simulated time through /clock

@@ -20,6 +20,11 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/FaultState.msg"
   "msg/GearboxDescription.msg"
   "msg/ConditionIndicators.msg"
+  "msg/ChannelStat.msg"
+  "msg/ChannelStats.msg"
+  "msg/PreviewValue.msg"
+  "msg/SignalPreview.msg"
+  "msg/NamedValue.msg"
   "srv/LoadScenario.srv"
   "srv/StartRecording.srv"
   DEPENDENCIES builtin_interfaces std_msgs

@@ -12,6 +12,9 @@ float64 window_duration
 # names[i] names values[i]; units are those of the indicator (most are dimensionless).
 string[] names
 float64[] values
+# The same values by name, with units (selectable by name in Foxglove and
+# PlotJuggler): indicators[:]{name=="kurtosis"}.value
+NamedValue[] indicators
 
 # Overall assessment (same levels as diagnostic_msgs/DiagnosticStatus).
 uint8 OK=0
