@@ -14,7 +14,7 @@ setup(
     name=package_name,
     version="0.1.0",
     packages=find_packages(exclude=["test", "test.*"]),
-    package_data={package_name: ["*.yaml", "**/*.yaml"]},
+    package_data={package_name: ["*.yaml", "**/*.yaml", "dashboard/static/*"]},
     include_package_data=False,
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
@@ -37,6 +37,7 @@ setup(
             "gearbox-ros = gearbox_sim_ros.ros.client:main",
             "gearbox_recorder = gearbox_sim_ros.ros.recorder:main",
             "gearbox_player = gearbox_sim_ros.ros.player:main",
+            "gearbox_dashboard = gearbox_sim_ros.dashboard.app:main",
         ],
     },
 )

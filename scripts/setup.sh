@@ -55,6 +55,22 @@ LOCK="${TMPDIR:-/tmp}/gearbox_sim_ros-setup-$(printf '%s' "$VENV" | sha256sum | 
 exec 9>"$LOCK"
 if command -v flock >/dev/null 2>&1; then flock 9; fi
 
+# --- 0. system packages -------------------------------------------------------
+# Debian's headless Chromium for the dashboard's real-browser tests (driven by the
+# pinned Python package playwright; no browser download). Only when missing.
+if [[ ! -x /usr/bin/chromium ]]; then
+  if command -v apt-get >/dev/null 2>&1 && [[ "$(id -u)" == 0 ]]; then
+    log "installing chromium (Debian package) for the dashboard's browser tests ..."
+    export DEBIAN_FRONTEND=noninteractive
+    apt-get -o DPkg::Lock::Timeout=600 update -qq
+    apt-get -o DPkg::Lock::Timeout=600 install -y -qq chromium > /dev/null
+    log "chromium: installed"
+  else
+    log "WARNING: /usr/bin/chromium is missing and cannot be installed here (needs root and" \
+      "apt-get): the dashboard's browser tests will fail until it is installed"
+  fi
+fi
+
 # --- 1. venv + pinned dependencies -----------------------------------------
 PYFULL="$("$PYTHON" -c 'import sys; print(sys.version.split()[0])')"
 DEPS_KEY="py$PYFULL-$(hash_inputs requirements.txt requirements-dev.txt)"
@@ -125,7 +141,7 @@ fi
 # Not editable: an editable install does not install data_files (package.xml,
 # launch/, config/, the ament index marker) into $VENV/share.
 PKG_KEY="$MSGS_KEY-$(hash_inputs setup.py setup.cfg package.xml resource launch config gearbox_sim_ros)"
-ENTRY_POINTS=(gearbox-sim gearbox_sim_node gearbox_monitor_node gearbox-ros gearbox_recorder gearbox_player)
+ENTRY_POINTS=(gearbox-sim gearbox_sim_node gearbox_monitor_node gearbox-ros gearbox_recorder gearbox_player gearbox_dashboard)
 if stamp_ok pkg "$PKG_KEY" && [[ -f "$VENV/share/gearbox_sim_ros/package.xml" ]]; then
   log "gearbox_sim_ros: up to date"
 else

@@ -1,0 +1,1 @@
+"""The browser dashboard (``gearbox_dashboard``): see :mod:`.app`."""
