@@ -13,6 +13,12 @@ What it does, in about 15 s:
    line of sensor1_x and the RMS, healthy against spalled;
 6. stops the recording, prints where the bag is and what it holds, and stops
    the node with SIGINT.
+
+With ``--dashboard`` it also starts ``gearbox_dashboard`` attached to the node
+once the node runs, prints its URL, runs healthy for 10 s (time to open the
+page) and with the spall for 20 s, and then keeps both running until Ctrl-C
+(``--hold`` seconds instead, e.g. 0), so the viewer sees the spall appear on
+the page: the fault badge and timeline change, the envelope line at f_r1 rises.
 """
 
 from __future__ import annotations
@@ -43,8 +49,35 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "summary, inject the paper's spall (2 x 20 x 1 mm) through the parameter service, "
         "show the envelope line at f_r1 change, and record the run to a bag.",
     )
-    parser.add_argument("--healthy", type=float, default=3.0, help="s of healthy running")
-    parser.add_argument("--faulty", type=float, default=4.0, help="s of running with the spall")
+    parser.add_argument(
+        "--healthy",
+        type=float,
+        default=None,
+        help="s of healthy running (default 3, with --dashboard 10)",
+    )
+    parser.add_argument(
+        "--faulty",
+        type=float,
+        default=None,
+        help="s of running with the spall (default 4, with --dashboard 20)",
+    )
+    parser.add_argument(
+        "--dashboard",
+        action="store_true",
+        help="also start gearbox_dashboard on the node and print its URL",
+    )
+    parser.add_argument(
+        "--dashboard-port",
+        type=int,
+        default=8080,
+        metavar="PORT",
+        help="port of the dashboard (0 = any free port; it binds 127.0.0.1)",
+    )
+    parser.add_argument(
+        "--hold", type=float, default=None, metavar="S",
+        help="with --dashboard: keep node and dashboard running this long after the "
+        "demo (default: until Ctrl-C)",
+    )  # fmt: skip
     parser.add_argument(
         "--out", metavar="DIR", help="directory for the bag (default: a new temporary one)"
     )
@@ -81,6 +114,10 @@ def _indicators(chunks: list, fault_id: int, f_r1: float) -> tuple[float, float,
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.healthy is None:
+        args.healthy = 10.0 if args.dashboard else 3.0
+    if args.faulty is None:
+        args.faulty = 20.0 if args.dashboard else 4.0
     env = ros_environment()
     params = Path(args.params_file) if args.params_file else _default_params_file()
     out = Path(args.out) if args.out else Path(tempfile.mkdtemp(prefix="gearbox_sim_demo_"))
@@ -116,6 +153,7 @@ def _demo(args: argparse.Namespace, proc: subprocess.Popen, out: Path, t_start: 
 
     rclpy.init()
     node = rclpy.create_node(f"gearbox_sim_demo_{os.getpid()}")
+    dashboard = None
     try:
         keep = max(args.healthy, args.faulty) + 1.0
         monitor = TopicMonitor(node, keep_seconds=keep)
@@ -135,6 +173,10 @@ def _demo(args: argparse.Namespace, proc: subprocess.Popen, out: Path, t_start: 
             print("[demo] no data from the node", file=sys.stderr)
             return 1
         print(f"[demo] first chunk {time.monotonic() - t_start:.1f} s after start")
+        if args.dashboard:
+            dashboard = _start_dashboard(args.dashboard_port, out)
+            if dashboard is None:
+                return 1
         spin(5.0, lambda: monitor.description is not None and monitor.fault is not None)
         freqs = dict(zip(monitor.description.frequency_names,
                          monitor.description.frequencies, strict=True))  # fmt: skip
@@ -187,10 +229,60 @@ def _demo(args: argparse.Namespace, proc: subprocess.Popen, out: Path, t_start: 
         stopped = client.stop_recording()
         print(f"\n[demo] bag: {stopped.message if stopped.success else rec.path}")
         _print_bag(Path(rec.path))
+        if dashboard is not None:
+            _hold(args.hold, spin)
         return 0 if faulty[2] > healthy[2] else 1
     finally:
+        if dashboard is not None:
+            _stop_dashboard(dashboard)
         node.destroy_node()
         rclpy.try_shutdown()
+
+
+def _start_dashboard(port: int, out: Path) -> subprocess.Popen | None:
+    """``gearbox_dashboard`` on the default namespace; prints its URL (None if it failed)."""
+    exe = Path(sys.executable).parent / "gearbox_dashboard"
+    log = open(out / "dashboard.log", "w")  # noqa: SIM115 - kept open for the process
+    proc = subprocess.Popen(
+        [str(exe), "--port", str(port)], stdout=subprocess.PIPE, stderr=log, text=True
+    )
+    line = proc.stdout.readline() if proc.stdout else ""
+    if "serving" not in line:
+        proc.wait(timeout=15)
+        log.close()
+        print(f"[demo] the dashboard did not start: {(out / 'dashboard.log').read_text()}",
+              file=sys.stderr)  # fmt: skip
+        return None
+    url = line.split("serving ", 1)[1].split(" for ", 1)[0]
+    print(f"[demo] dashboard: {url}  (open it in a browser; the spall comes in a few seconds)",
+          flush=True)  # fmt: skip
+    return proc
+
+
+def _stop_dashboard(proc: subprocess.Popen) -> None:
+    if proc.poll() is None:
+        proc.send_signal(signal.SIGINT)
+        try:
+            code = proc.wait(timeout=15)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            code = proc.wait()
+        print(f"[demo] dashboard stopped with SIGINT, exit code {code}")
+
+
+def _hold(seconds: float | None, spin) -> None:  # noqa: ANN001 - the demo's spin helper
+    """Keep the node (and dashboard) running for the viewer: ``seconds`` or until Ctrl-C."""
+    if seconds is not None and seconds <= 0:
+        return
+    if seconds is None:
+        print("[demo] node and dashboard keep running: Ctrl-C stops them", flush=True)
+    try:
+        end = time.monotonic() + (seconds if seconds is not None else float("inf"))
+        while time.monotonic() < end:
+            if not spin(min(1.0, end - time.monotonic())):
+                break
+    except KeyboardInterrupt:
+        print()
 
 
 def _print_bag(path: Path) -> None:
