@@ -198,6 +198,17 @@ def node_parameters() -> list[NodeParameter]:
             read_only=True, low=0.0, high=10000.0,
         ),
         NodeParameter(
+            "foxglove_port", int, -1,
+            "serve gearbox/stats, gearbox/preview and gearbox/fault_state to Foxglove over its "
+            "WebSocket protocol on this TCP port (-1 = off, 0 = any free port; see the log)",
+            read_only=True, low=-1, high=65535,
+        ),
+        NodeParameter(
+            "foxglove_host", str, "127.0.0.1",
+            "address the Foxglove WebSocket server binds (loopback unless asked otherwise)",
+            read_only=True,
+        ),
+        NodeParameter(
             "frame_prefix", str, "gearbox",
             "prefix of the frame ids (gearbox/sensor1, gearbox/pinion, ...)", read_only=True,
         ),

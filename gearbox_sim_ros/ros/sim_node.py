@@ -161,6 +161,17 @@ class GearboxSimNode(Node):
             ),  # fmt: skip
         }
         self._diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", diagnostics_qos())
+        self._foxglove = None  # optional Foxglove WebSocket server (foxglove_server.py)
+        if int(node_values["foxglove_port"]) >= 0:
+            from ..foxglove_server import FoxgloveStream
+
+            self._foxglove = FoxgloveStream(
+                int(node_values["foxglove_port"]), str(node_values["foxglove_host"]),
+                self.get_namespace(),
+            )  # fmt: skip
+            self.get_logger().info(
+                f"foxglove websocket server on ws://{self._foxglove.host}:{self._foxglove.port}"
+            )
         # anything but real time: consumers follow the simulated time through /clock
         self._clock_pub = (
             self.create_publisher(Clock, "/clock", clock_qos())
@@ -475,6 +486,8 @@ class GearboxSimNode(Node):
         if self._thread is not None:
             self._thread.join(timeout=10.0)
         self._stop_recording()
+        if self._foxglove is not None:
+            self._foxglove.stop()
 
     def _run(self) -> None:
         try:
@@ -526,6 +539,8 @@ class GearboxSimNode(Node):
                 publisher = self._publishers_by_topic[pub.topic]
                 publisher.publish(msg)
                 recorded.append((publisher.topic_name, pub.type_name, msg))
+            if self._foxglove is not None:
+                self._foxglove.log(pubs)
             self._stats.add(lateness, step_time, schedule.period_ns / 1e9)
             now = time.monotonic()
             if now >= next_diag:
