@@ -584,10 +584,22 @@ def _time(store: Typestore, stamp_ns: int) -> Any:
     return cls(sec=sec, nanosec=nanosec)
 
 
+def _field_type(store: Typestore, type_name: str, field: str) -> str:
+    """The message type (``pkg/msg/Name``) of a nested-message field, or of its elements."""
+    for name, desc in store.fielddefs[type_name][1]:
+        if name == field:
+            if isinstance(desc[1], str):  # (NAME, 'pkg/msg/Name'): a single nested message
+                return str(desc[1])
+            (_, element), _ = desc[1]  # (ARRAY|SEQUENCE, ((NAME, 'pkg/msg/Name'), count))
+            return str(element)
+    raise KeyError(f"{type_name} has no field {field!r}")
+
+
 def build_message(type_name: str, fields: Mapping[str, Any], store: Typestore) -> Any:
     """A rosbags message object from a Publication's field dict.
 
-    A nested message is a dict with its type name under ``"_type"`` (also in lists).
+    Nested messages are field dicts (in lists for sequences, see ``summaries.py``);
+    their type is the field's, or the one named under ``"_type"``.
     """
     values = {k: v for k, v in fields.items() if k != "_type"}
     header = values.get("header")
@@ -596,10 +608,14 @@ def build_message(type_name: str, fields: Mapping[str, Any], store: Typestore) -
             stamp=_time(store, header["stamp_ns"]), frame_id=header["frame_id"]
         )
     for name, value in values.items():
-        if isinstance(value, Mapping) and "_type" in value:
-            values[name] = build_message(value["_type"], value, store)
+        if isinstance(value, Mapping) and name != "header":
+            nested = value.get("_type") or _field_type(store, type_name, name)
+            values[name] = build_message(nested, value, store)
         elif isinstance(value, list) and value and isinstance(value[0], Mapping):
-            values[name] = [build_message(v["_type"], v, store) for v in value]
+            values[name] = [
+                build_message(v.get("_type") or _field_type(store, type_name, name), v, store)
+                for v in value
+            ]
     return store.types[type_name](**values)
 
 

@@ -58,23 +58,43 @@ def _value(value: Any) -> Any:
     return value
 
 
-def _build(type_name: str, fields: dict[str, Any]) -> Any:
-    msg = message_class(type_name)()
+@cache
+def _nested_class(owner: type, field: str) -> type:
+    """The message class of a field holding nested messages, e.g. ``ChannelStat[]``."""
+    spec = owner.get_fields_and_field_types()[field]  # 'sequence<pkg/Name>' or 'pkg/Name[4]'
+    if spec.startswith("sequence<"):
+        spec = spec[len("sequence<") : spec.index(">")]
+    spec = spec.split("[", 1)[0]
+    package, name = spec.split("/")
+    return message_class(f"{package}/msg/{name}")
+
+
+def _nested(owner: type, field: str, fields: dict[str, Any]) -> Any:
+    """A nested message from its field dict; its type from ``_type`` or the owner's field."""
+    cls = message_class(fields["_type"]) if "_type" in fields else _nested_class(owner, field)
+    return _fill(cls(), fields)
+
+
+def _fill(msg: Any, fields: dict[str, Any]) -> Any:
     for name, value in fields.items():
         if name == "_type":
             continue
         if name == "header":
             msg.header.stamp = time_from_ns(value["stamp_ns"])
             msg.header.frame_id = value["frame_id"]
-        elif isinstance(value, dict) and "_type" in value:  # a nested message
-            setattr(msg, name, _build(value["_type"], value))
+        elif isinstance(value, dict):  # a nested message
+            setattr(msg, name, _nested(type(msg), name, value))
         elif isinstance(value, list) and value and isinstance(value[0], dict):
-            setattr(msg, name, [_build(v["_type"], v) for v in value])
+            setattr(msg, name, [_nested(type(msg), name, item) for item in value])
         else:
             setattr(msg, name, _value(value))
     return msg
 
 
 def to_message(publication: Publication) -> Any:
-    """Build the rclpy message of one publication (nested messages: dicts with ``_type``)."""
-    return _build(publication.type_name, publication.fields)
+    """Build the rclpy message of one publication.
+
+    Nested messages are field dicts (in lists for sequences); their type is the
+    field's, or the one named under ``"_type"``.
+    """
+    return _fill(message_class(publication.type_name)(), publication.fields)

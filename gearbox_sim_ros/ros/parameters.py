@@ -191,6 +191,28 @@ def node_parameters() -> list[NodeParameter]:
             read_only=True, low=0.0, high=10.0,
         ),
         NodeParameter(
+            "channel_stats", bool, True,
+            "publish gearbox/stats (ChannelStats: RMS, peak, kurtosis, crest per channel) "
+            "with every accel chunk", read_only=True,
+        ),
+        NodeParameter(
+            "preview_rate", float, 200.0,
+            "points per second of gearbox/preview (SignalPreview: min/max/mean/RMS per "
+            "channel over each bin of sample_rate/preview_rate samples; 0 = off)",
+            read_only=True, low=0.0, high=10000.0,
+        ),
+        NodeParameter(
+            "foxglove_port", int, -1,
+            "serve gearbox/stats, gearbox/preview and gearbox/fault_state to Foxglove over its "
+            "WebSocket protocol on this TCP port (-1 = off, 0 = any free port; see the log)",
+            read_only=True, low=-1, high=65535,
+        ),
+        NodeParameter(
+            "foxglove_host", str, "127.0.0.1",
+            "address the Foxglove WebSocket server binds (loopback unless asked otherwise)",
+            read_only=True,
+        ),
+        NodeParameter(
             "frame_prefix", str, "",
             "root frame, prefix of the frame ids (<prefix>/sensor1, <prefix>/pinion, ...); "
             "empty = from the namespace: gearbox in /, line1/gearbox in /line1",

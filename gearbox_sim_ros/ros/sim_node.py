@@ -68,6 +68,7 @@ from ..stream import (
     TOPIC_TACHO,
     Publication,
 )
+from ..summaries import CHANNEL_STATS, SIGNAL_PREVIEW, TOPIC_PREVIEW, TOPIC_STATS
 from .allowed_paths import AllowedDirectories
 from .convert import message_class, time_from_ns, to_message
 from .pacing import PublishStats, Schedule
@@ -129,6 +130,8 @@ class GearboxSimNode(Node):
             frame_prefix=str(node_values["frame_prefix"])
             or namespace_frame_prefix(self.get_namespace()),
             warmup=float(node_values["warmup"]),
+            channel_stats=bool(node_values["channel_stats"]),
+            preview_rate=float(node_values["preview_rate"]),
         )
         self._rate_factor = float(node_values["rate_factor"])
         # use_sim_time (declared by rclpy): follow an external /clock (sim_clock.py)
@@ -164,8 +167,26 @@ class GearboxSimNode(Node):
             ),
             # as tf2's StaticTransformBroadcaster: latched, one message with every frame
             TOPIC_TF_STATIC: self.create_publisher(TFMessage, TOPIC_TF_STATIC, latched_qos()),
+            # time-series views of the accel chunks (summaries.py)
+            TOPIC_STATS: self.create_publisher(message_class(CHANNEL_STATS), TOPIC_STATS, stream),
+            TOPIC_PREVIEW: self.create_publisher(
+                message_class(SIGNAL_PREVIEW), TOPIC_PREVIEW,
+                stream_qos(1.0 / max(options.preview_rate, 1.0),
+                           float(node_values["history_duration"])),
+            ),  # fmt: skip
         }
         self._diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", diagnostics_qos())
+        self._foxglove = None  # optional Foxglove WebSocket server (foxglove_server.py)
+        if int(node_values["foxglove_port"]) >= 0:
+            from ..foxglove_server import FoxgloveStream
+
+            self._foxglove = FoxgloveStream(
+                int(node_values["foxglove_port"]), str(node_values["foxglove_host"]),
+                self.get_namespace(),
+            )  # fmt: skip
+            self.get_logger().info(
+                f"foxglove websocket server on ws://{self._foxglove.host}:{self._foxglove.port}"
+            )
         # anything but real time: consumers follow the simulated time through /clock
         self._clock_pub = (
             self.create_publisher(Clock, "/clock", clock_qos())
@@ -504,6 +525,8 @@ class GearboxSimNode(Node):
         if self._thread is not None:
             self._thread.join(timeout=10.0)
         self._stop_recording()
+        if self._foxglove is not None:
+            self._foxglove.stop()
 
     def _run(self) -> None:
         try:
@@ -560,6 +583,8 @@ class GearboxSimNode(Node):
                 publisher = self._publishers_by_topic[pub.topic]
                 publisher.publish(msg)
                 recorded.append((publisher.topic_name, pub.type_name, msg))
+            if self._foxglove is not None:
+                self._foxglove.log(pubs)
             self._stats.add(lateness, step_time, schedule.period_ns / 1e9)
             now = time.monotonic()
             if now >= next_diag:
