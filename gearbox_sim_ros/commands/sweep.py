@@ -6,6 +6,7 @@ import argparse
 import sys
 
 from ..model.config import ConfigError
+from ..recording.cm_benchmark import cm_benchmark_cases
 from ..recording.generate import graceful_stop
 from ..recording.sweep import PRESETS, Case, grid_cases, load_cases, run_sweep
 from ..scenario import LIVE_PARAMETERS
@@ -45,7 +46,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--duration", type=float, required=True, help="signal per case (s)")
     parser.add_argument("--config", metavar="FILE", help="base model configuration YAML")
     source = parser.add_argument_group("cases (grid axes take comma-separated values)")
-    source.add_argument("--preset", choices=sorted(PRESETS), help="a predefined grid")
+    source.add_argument(
+        "--preset", choices=[*sorted(PRESETS), CM_BENCHMARK], help="a predefined set of cases"
+    )
     source.add_argument("--cases", metavar="FILE", help="YAML list of cases")
     for name, p in LIVE_PARAMETERS.items():
         unit = f" ({p.unit})" if p.unit else ""
@@ -56,6 +59,21 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     source.add_argument("--seeds", type=_ints, metavar="S1,S2,...", help="noise seeds (axis)")
     parser.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
     parser.add_argument(
+        "--engine", choices=("local", "dask"), default="local",
+        help="local: a process pool on this machine (default); dask: Dask distributed, a "
+        "local cluster of --workers processes unless --scheduler is given",
+    )  # fmt: skip
+    parser.add_argument(
+        "--scheduler", metavar="ADDRESS",
+        help="with --engine dask: a running Dask scheduler (e.g. tcp://10.0.0.5:8786); the "
+        "workers must reach --out at the same path",
+    )  # fmt: skip
+    parser.add_argument(
+        "--scratch", metavar="DIR",
+        help="write each bag in DIR (local to the worker) and copy it to --out when closed "
+        "(default: written in OUT/.staging and renamed into place)",
+    )  # fmt: skip
+    parser.add_argument(
         "--index-format", choices=("csv", "json", "both"), default="both",
         help="index files to write (index.json is always kept for resuming)",
     )  # fmt: skip
@@ -64,12 +82,19 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=run)
 
 
+CM_BENCHMARK = "cm-benchmark"
+
+
 def cases_from_args(args: argparse.Namespace) -> list[Case]:
     axes = {
         name: getattr(args, f"axis_{name}")
         for name in LIVE_PARAMETERS
         if getattr(args, f"axis_{name}") is not None
     }
+    if args.preset == CM_BENCHMARK:
+        if axes or args.cases:
+            raise ConfigError("--preset cm-benchmark takes no grid axes or --cases (only --seeds)")
+        return cm_benchmark_cases(args.seeds)
     chosen = sum(bool(x) for x in (args.preset, args.cases, axes or args.seeds))
     if chosen != 1:
         raise ConfigError(
@@ -89,18 +114,28 @@ def run(args: argparse.Namespace) -> int:
             f"--duration = {args.duration} is out of range: allowed 0 < value <= 86400 s"
         )
     formats = ("json", "csv") if args.index_format == "both" else (args.index_format,)
+    if args.workers < 1:
+        raise ConfigError(f"--workers = {args.workers} is out of range: allowed value >= 1")
+    if args.scheduler and args.engine != "dask":
+        raise ConfigError("--scheduler needs --engine dask")
+    engine = None
+    if args.engine == "dask":
+        from ..recording.dask_engine import DaskEngine
+
+        engine = DaskEngine(args.scheduler, workers=args.workers)
     with graceful_stop() as stop:
         result = run_sweep(
             args.out, cases, args.duration, config_path=args.config,
             options=session_options(args), workers=args.workers,
             split_duration=args.split_duration, split_size_bytes=int(args.split_size_mb * 1e6),
             compression="zstd" if args.zstd else None, index_formats=formats,
-            progress=not args.no_progress, stop=lambda: bool(stop),
+            progress=not args.no_progress, stop=lambda: bool(stop), engine=engine,
+            scratch=args.scratch,
         )  # fmt: skip
     failed = result.failed
     print(
-        f"sweep {result.out}: {len(cases)} cases, {result.ran} run, {result.skipped} already "
-        f"complete, {len(failed)} not complete, {result.elapsed:.1f} s"
+        f"sweep {result.out} ({args.engine}): {len(cases)} cases, {result.ran} run, "
+        f"{result.skipped} already complete, {len(failed)} not complete, {result.elapsed:.1f} s"
     )
     for entry in failed:
         print(f"  {entry['case_id']}: {entry['status']} {entry.get('error', '')}", file=sys.stderr)

@@ -9,6 +9,18 @@ Resuming: a case counts as done only when the index says ``complete``, which
 it says only after the case's bag was closed. Running the same sweep again
 skips those; any other case directory left behind (an interrupted or killed
 run) is removed and the case is generated again.
+
+Engines: the cases run on a :class:`SweepEngine`, the local process pool
+(:class:`LocalPoolEngine`, default) or Dask distributed
+(:class:`gearbox_sim_ros.recording.dask_engine.DaskEngine`); the index,
+resuming and the progress bar are the same for both.
+
+Whole or not at all: a worker writes a case's bag in a staging directory of
+its own (``OUT/.staging/<case>.<host>.<pid>.<random>/<case>``, or under a
+worker-local scratch directory, then copied there) and renames it to
+``OUT/<case>`` once closed, so ``OUT/<case>`` is never a half-written bag; a
+worker killed mid-case leaves only its staging directory, which the sweep
+removes.
 """
 
 from __future__ import annotations
@@ -18,13 +30,16 @@ import dataclasses
 import itertools
 import json
 import multiprocessing
+import os
 import shutil
+import socket
 import time
+import uuid
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import yaml
 
@@ -36,6 +51,7 @@ from ..stream import fault_label_text
 INDEX_JSON = "index.json"
 INDEX_CSV = "index.csv"
 STATUS_COMPLETE = "complete"
+STAGING_DIR = ".staging"  # OUT/.staging/: bags being written (never read as results)
 
 #: the paper's Fig. 17 grid: spall width x crack angle, paper spall 2 mm long, 1 mm deep
 PRESETS: dict[str, dict[str, list[float]]] = {
@@ -164,17 +180,91 @@ def _init_worker(stop: Any) -> None:
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
 
 
-def run_case(job: dict[str, Any]) -> dict[str, Any]:
-    """Generate one case's bag (in a worker); returns its index entry."""
+def worker_identity() -> str:
+    """``host:pid`` of the process running a case (recorded in the index)."""
+    return f"{socket.gethostname()}:{os.getpid()}"
+
+
+def _fsync_tree(root: Path) -> None:
+    """Flush every file and directory under ``root`` to disk before it is published."""
+    for directory, _, files in os.walk(root):
+        for name in files:
+            fd = os.open(os.path.join(directory, name), os.O_RDONLY)
+            try:
+                os.fsync(fd)
+            finally:
+                os.close(fd)
+        fd = os.open(directory, os.O_RDONLY)
+        try:
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+
+
+def _remove_dead_attempts(scratch: Path) -> None:
+    """Remove scratch attempts of this host whose process no longer exists (killed workers)."""
+    host = socket.gethostname()
+    for attempt in scratch.glob(f"*.{host}.*.*"):
+        try:
+            pid = int(attempt.name.rsplit(".", 2)[-2])
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            shutil.rmtree(attempt, ignore_errors=True)
+        except (ValueError, PermissionError, OSError):
+            continue
+
+
+def publish_bag(bag: Path, staging: Path, final: Path) -> bool:
+    """Move a closed bag to ``final`` whole, or not at all.
+
+    ``bag`` is copied into ``staging`` first when it is on another file
+    system (a worker-local scratch directory); the last step is one
+    ``rename`` on the output's file system. Returns False (and leaves
+    ``final`` alone) when another attempt of the same case published first.
+    """
+    if bag.parent != staging:
+        staging.mkdir(parents=True, exist_ok=True)
+        shutil.copytree(bag, staging / bag.name)
+        shutil.rmtree(bag.parent, ignore_errors=True)
+        bag = staging / bag.name
+    _fsync_tree(bag)
+    try:
+        os.rename(bag, final)
+    except OSError:
+        if final.is_dir():  # a duplicate attempt (a worker thought dead) was first
+            return False
+        raise
+    return True
+
+
+def run_case(job: dict[str, Any], stop: Callable[[], bool] | None = None) -> dict[str, Any]:
+    """Generate one case's bag (in a worker); returns its index entry.
+
+    The bag is written in a staging directory of this attempt and renamed to
+    ``OUT/<case id>`` once closed (see the module notes). ``stop`` is polled
+    between chunks (default: the local pool's stop event).
+    """
     from .bag_writer import RecordingError
     from .generate import generate_bag
 
     case = Case(**job["case"])
     base = load_config(job["config_path"]) if job["config_path"] else GearboxConfig()
     entry = index_entry(case, base, job["out"], job["duration"])
+    entry["worker"] = worker_identity()
     start = time.perf_counter()
-    path = Path(job["out"]) / case.id
+    out = Path(job["out"])
+    attempt_name = f"{case.id}.{socket.gethostname()}.{os.getpid()}.{uuid.uuid4().hex[:8]}"
+    staging = out / STAGING_DIR / attempt_name
+    scratch = job.get("scratch")
+    if scratch:
+        _remove_dead_attempts(Path(scratch))
+        path = Path(scratch) / attempt_name / case.id
+    else:
+        path = staging / case.id
+    if stop is None:
+        stop = lambda: _STOP is not None and _STOP.is_set()  # noqa: E731
     try:
+        path.parent.mkdir(parents=True, exist_ok=True)
         config = case_config(base, case)
         scenario = parse_scenario(case.scenario, config) if case.scenario else None
         result = generate_bag(
@@ -185,14 +275,20 @@ def run_case(job: dict[str, Any]) -> dict[str, Any]:
             compression=job["compression"],
             extra_metadata={"case_id": case.id, "case_values": json.dumps(case.values),
                             "case_labels": json.dumps(case.labels)},
-            stop=(lambda: _STOP is not None and _STOP.is_set()),
+            stop=stop,
         )  # fmt: skip
+        # an interrupted bag is closed properly too: it is published (and redone on resume)
+        publish_bag(path, staging, out / case.id)
         entry["status"] = "interrupted" if result.interrupted else STATUS_COMPLETE
         entry["duration_s"] = result.duration
         entry["messages"] = result.messages
-    except (ConfigError, RecordingError, ValueError) as error:
+    except (ConfigError, RecordingError, ValueError, OSError) as error:
         entry["status"] = "failed"
         entry["error"] = str(error)
+    finally:
+        shutil.rmtree(path.parent, ignore_errors=True)
+        if scratch:
+            shutil.rmtree(staging, ignore_errors=True)
     entry["elapsed_s"] = round(time.perf_counter() - start, 3)
     return entry
 
@@ -267,6 +363,60 @@ class SweepResult:
         return [e for e in self.entries if e["status"] != STATUS_COMPLETE]
 
 
+class SweepEngine(Protocol):
+    """Runs sweep jobs (see :func:`run_case`) somewhere and reports each entry."""
+
+    name: str
+
+    def run(
+        self,
+        jobs: list[dict[str, Any]],
+        on_entry: Callable[[dict[str, Any]], None],
+        stop: Callable[[], bool] | None,
+    ) -> bool:
+        """Run every job, call ``on_entry`` with each finished case's index entry
+        (in the caller's thread), poll ``stop``; return whether it was stopped."""
+        ...
+
+
+class LocalPoolEngine:
+    """The cases in ``workers`` local processes (spawned, so numba state is per process)."""
+
+    name = "local"
+
+    def __init__(self, workers: int = 2) -> None:
+        if workers < 1:
+            raise ValueError(f"workers = {workers} must be >= 1")
+        self.workers = workers
+
+    def run(
+        self,
+        jobs: list[dict[str, Any]],
+        on_entry: Callable[[dict[str, Any]], None],
+        stop: Callable[[], bool] | None,
+    ) -> bool:
+        interrupted = False
+        ctx = multiprocessing.get_context("spawn")
+        stop_event = ctx.Event()
+        with ProcessPoolExecutor(
+            max_workers=min(self.workers, len(jobs)), mp_context=ctx,
+            initializer=_init_worker, initargs=(stop_event,),
+        ) as pool:  # fmt: skip
+            pending: set[Future] = {pool.submit(run_case, job) for job in jobs}
+            while pending:
+                finished, pending = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
+                for future in finished:
+                    if future.cancelled():
+                        continue
+                    on_entry(future.result())
+                if stop is not None and stop() and not interrupted:
+                    interrupted = True
+                    stop_event.set()
+                    for future in pending:
+                        future.cancel()
+        return interrupted
+
+
 def run_sweep(
     out: str | Path,
     cases: list[Case],
@@ -281,17 +431,25 @@ def run_sweep(
     index_formats: Sequence[str] = ("json", "csv"),
     progress: bool = True,
     stop: Callable[[], bool] | None = None,
+    engine: SweepEngine | None = None,
+    scratch: str | Path | None = None,
 ) -> SweepResult:
-    """Run the cases not yet complete in ``out`` over ``workers`` processes.
+    """Run the cases not yet complete in ``out`` on ``engine`` (default: a
+    local pool of ``workers`` processes).
 
     ``stop`` is polled while waiting: when true, running cases finish their
     current chunk and close their bags (marked ``interrupted``), the rest are
-    not started, and the index is written.
+    not started, and the index is written. ``scratch``: a directory local to
+    each worker where bags are written before they are copied to ``out``
+    (default: written in ``out/.staging`` directly).
     """
     if workers < 1:
         raise ValueError(f"workers = {workers} must be >= 1")
+    engine = engine or LocalPoolEngine(workers)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
+    # attempts of an earlier run that was killed: never results
+    shutil.rmtree(out / STAGING_DIR, ignore_errors=True)
     base = load_config(config_path) if config_path else GearboxConfig()
     options = options or SessionOptions()
     previous = read_index(out)
@@ -319,10 +477,15 @@ def run_sweep(
         from tqdm import tqdm
 
         bar = tqdm(total=len(cases), initial=len(cases) - len(todo), unit="case", desc="sweep")
+
+    def on_entry(entry: dict[str, Any]) -> None:
+        entries[entry["case_id"]] = entry
+        write_index(out, [entries[i] for i in order], index_formats)
+        if bar is not None:
+            bar.update(1)
+
     interrupted = False
     if todo:
-        ctx = multiprocessing.get_context("spawn")
-        stop_event = ctx.Event()
         jobs = [
             {
                 "case": asdict(case),
@@ -333,31 +496,19 @@ def run_sweep(
                 "split_duration": split_duration,
                 "split_size_bytes": split_size_bytes,
                 "compression": compression,
+                "scratch": str(scratch) if scratch else None,
             }  # fmt: skip
             for case in todo
         ]
-        with ProcessPoolExecutor(
-            max_workers=min(workers, len(jobs)), mp_context=ctx,
-            initializer=_init_worker, initargs=(stop_event,),
-        ) as pool:  # fmt: skip
-            pending: set[Future] = {pool.submit(run_case, job) for job in jobs}
-            while pending:
-                finished, pending = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
-                for future in finished:
-                    if future.cancelled():
-                        continue
-                    entry = future.result()
-                    entries[entry["case_id"]] = entry
-                    write_index(out, [entries[i] for i in order], index_formats)
-                    if bar is not None:
-                        bar.update(1)
-                if stop is not None and stop() and not interrupted:
-                    interrupted = True
-                    stop_event.set()
-                    for future in pending:
-                        future.cancel()
+        try:
+            interrupted = engine.run(jobs, on_entry, stop)
+        finally:
+            if bar is not None:
+                bar.close()
+            bar = None
     if bar is not None:
         bar.close()
+    shutil.rmtree(out / STAGING_DIR, ignore_errors=True)
     write_index(out, [entries[i] for i in order], index_formats)
     return SweepResult(
         out, [entries[i] for i in order], len(todo), len(cases) - len(todo),

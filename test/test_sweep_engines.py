@@ -1,0 +1,138 @@
+"""Sweeps on the local pool and on Dask distributed: same bags, retries, atomic bags.
+
+Offline bags are stamped in simulated time from sample 0 (``start_ns`` = 0)
+and the writer records no wall clock, so the same case and seed give the same
+files byte for byte whichever engine or worker ran them: the tests compare
+whole files (every MCAP file and metadata.yaml). Only the index differs, in
+what was measured about the run (``elapsed_s``, ``worker``).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import signal
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+from gearbox_sim_ros.recording.dask_engine import DaskEngine
+from gearbox_sim_ros.recording.sweep import STAGING_DIR, Case, run_sweep
+
+# long enough (1 s of signal, ~0.1 s of work) for the kill test to catch a case mid-bag
+DURATION = 1.0
+CASES = [
+    Case("healthy", {}),
+    Case("spall", {"spall_width_mm": 20.0}),
+    Case("crack_noisy", {"crack_angle_deg": 60.0, "noise_std": 0.05}, seed=7),
+    Case("noisy_seed3", {"noise_std": 0.05}, seed=3),
+    Case(
+        "scenario", {}, duration=0.5,
+        scenario=[{"at": 0.2, "set": {"spall_length_mm": 2.0, "spall_width_mm": 20.0,
+                                      "spall_depth_mm": 1.0}}],
+    ),  # fmt: skip
+]
+RUN_FACTS = ("elapsed_s", "worker")  # measured about the run, not part of the data
+
+
+def bag_digests(out: Path) -> dict[str, str]:
+    """sha256 of every file of every case bag, by path relative to ``out``."""
+    digests = {}
+    for case in CASES:
+        for path in sorted((out / case.id).rglob("*")):
+            if path.is_file():
+                digests[str(path.relative_to(out))] = hashlib.sha256(path.read_bytes()).hexdigest()
+    return digests
+
+
+def index_without_run_facts(out: Path) -> list[dict]:
+    entries = json.loads((out / "index.json").read_text())["cases"]
+    return [{k: v for k, v in e.items() if k not in RUN_FACTS} for e in entries]
+
+
+@pytest.fixture(scope="module")
+def local_sweep(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("local") / "ds"
+    result = run_sweep(out, CASES, DURATION, workers=2, progress=False)
+    assert not result.failed, result.failed
+    return out
+
+
+def test_dask_engine_writes_the_same_bags_as_the_local_pool(local_sweep, tmp_path):
+    out = tmp_path / "ds"
+    scratch = tmp_path / "scratch"  # worker-local directory: bags are copied, then renamed
+    scratch.mkdir()
+    result = run_sweep(
+        out, CASES, DURATION, progress=False, engine=DaskEngine(workers=2), scratch=scratch
+    )
+    assert not result.failed, result.failed
+    reference = bag_digests(local_sweep)
+    assert len(reference) >= 2 * len(CASES)  # an MCAP file and metadata.yaml per bag
+    assert bag_digests(out) == reference
+    assert index_without_run_facts(out) == index_without_run_facts(local_sweep)
+    assert not (out / STAGING_DIR).exists() and not any(scratch.iterdir())
+    # resumable in the same way: a second run on the other engine does nothing
+    again = run_sweep(out, CASES, DURATION, workers=2, progress=False)
+    assert again.ran == 0 and again.skipped == len(CASES)
+
+
+def _file_state(out: Path, case_id: str) -> dict[str, tuple[int, int, str]]:
+    return {
+        p.name: (p.stat().st_ino, p.stat().st_mtime_ns, hashlib.sha256(p.read_bytes()).hexdigest())
+        for p in (out / case_id).iterdir()
+    }
+
+
+def test_worker_killed_mid_case_is_retried_and_finished_bags_untouched(local_sweep, tmp_path):
+    from distributed import Client, LocalCluster
+
+    out = tmp_path / "ds"
+    with LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    ) as cluster, Client(cluster) as client:  # fmt: skip
+        worker_pids = set(client.run(os.getpid).values())
+        assert len(worker_pids) == 2
+        results: dict = {}
+        runner = threading.Thread(
+            target=lambda: results.update(result=run_sweep(
+                out, CASES, DURATION, progress=False,
+                engine=DaskEngine(cluster.scheduler_address),
+            )),  # fmt: skip
+        )
+        runner.start()
+        victim = None
+        finished_before: dict[str, dict] = {}
+        deadline = time.monotonic() + 120
+        # wait for one bag in the output and another one being written by a worker
+        while victim is None and runner.is_alive() and time.monotonic() < deadline:
+            done = [c.id for c in CASES if (out / c.id / "metadata.yaml").is_file()]
+            staging = out / STAGING_DIR
+            attempts = list(staging.iterdir()) if done and staging.is_dir() else []
+            for attempt in attempts:
+                if any(attempt.rglob("*.mcap")):
+                    case_id, _host, pid, _ = attempt.name.rsplit(".", 3)
+                    if not (out / case_id).exists():
+                        finished_before = {c: _file_state(out, c) for c in done}
+                        os.kill(int(pid), signal.SIGKILL)
+                        victim = (case_id, int(pid))
+                        break
+            time.sleep(0.001)
+        runner.join(timeout=180)
+    assert victim is not None, "no case was caught mid-bag (the sweep finished first)"
+    case_id, pid = victim
+    assert pid in worker_pids  # a real worker process of the cluster was killed
+    result = results["result"]
+    assert not result.failed and result.ran == len(CASES), result.failed
+    entry = next(e for e in result.entries if e["case_id"] == case_id)
+    assert entry["status"] == "complete"
+    assert entry["worker"].rsplit(":", 1)[1] != str(pid)  # finished by another process
+    # the bags published before the kill: same files (inode, mtime, bytes)
+    assert finished_before
+    for done_id, state in finished_before.items():
+        assert _file_state(out, done_id) == state
+    # every bag, the retried one included, is the reference bag
+    assert bag_digests(out) == bag_digests(local_sweep)
+    assert not (out / STAGING_DIR).exists()
