@@ -1,0 +1,380 @@
+"""One bag as an xarray Dataset: index the chunks once, read the samples lazily."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from ..recording.generate import META_PREFIX
+from ..recording.typestore import gearbox_typestore
+from ..stream import TOPIC_ACCEL, TOPIC_FAULT, TOPIC_MESH, TOPIC_TACHO
+
+#: codes of the per-sample ``fault_type`` label
+FAULT_TYPES = ("healthy", "spall", "crack", "spall+crack")
+SIGNAL_TOPICS = (TOPIC_ACCEL, TOPIC_MESH, TOPIC_TACHO)
+#: FaultState fields kept per state (all SI) and their units
+FAULT_FIELDS = {
+    "spall_length": "m",
+    "spall_width": "m",
+    "spall_depth": "m",
+    "spall_position": "m",
+    "spall_tooth": "1",
+    "crack_angle": "rad",
+    "crack_initial_angle": "rad",
+    "pinion_speed": "rad/s",
+    "load_torque": "N m",
+    "noise_std": "m/s^2",
+}
+#: per-sample label coordinates taken from the fault state of each sample
+SAMPLE_LABELS = (
+    "spall_length", "spall_width", "spall_depth", "crack_angle", "pinion_speed", "load_torque",
+)  # fmt: skip
+LAYOUT_INTERLEAVED = 1
+
+
+def fault_type_code(state: dict[str, Any]) -> int:
+    """0 healthy, 1 spall, 2 crack, 3 spall and crack (as :data:`FAULT_TYPES`)."""
+    spall = state["spall_length"] > 0 and state["spall_width"] > 0 and state["spall_depth"] > 0
+    crack = state["crack_angle"] > 0
+    return int(spall) + 2 * int(crack)
+
+
+@dataclass
+class TopicIndex:
+    """Where each chunk of one signal topic is: file, log time, samples, fault id."""
+
+    topic: str  # absolute topic name in the bag
+    type_name: str
+    channels: tuple[str, ...]
+    units: tuple[str, ...]
+    files: list[int] = field(default_factory=list)
+    log_times: list[int] = field(default_factory=list)
+    first_samples: list[int] = field(default_factory=list)
+    counts: list[int] = field(default_factory=list)
+    fault_ids: list[int] = field(default_factory=list)
+
+
+@dataclass
+class BagIndex:
+    """What :func:`index_bag` learned from one pass over a bag."""
+
+    path: Path
+    files: list[Path]
+    sample_rate: float
+    metadata: dict[str, str]
+    topics: dict[str, TopicIndex]  # by relative name (gearbox/accel, ...)
+    fault_states: dict[int, dict[str, Any]]  # by id, in the order they appear
+
+    @property
+    def first_samples(self) -> np.ndarray:
+        return np.asarray(self.topics[TOPIC_ACCEL].first_samples, dtype=np.int64)
+
+    @property
+    def counts(self) -> np.ndarray:
+        return np.asarray(self.topics[TOPIC_ACCEL].counts, dtype=np.int64)
+
+    @property
+    def n_samples(self) -> int:
+        return int(self.counts.sum())
+
+    def sample_index(self) -> np.ndarray:
+        """Index since the start of the run of every sample (gaps show as jumps)."""
+        starts, counts = self.first_samples, self.counts
+        if len(counts) and np.all(starts[1:] == starts[:-1] + counts[:-1]):
+            return np.arange(starts[0], starts[0] + counts.sum(), dtype=np.int64)
+        return np.concatenate(
+            [np.arange(s, s + c, dtype=np.int64) for s, c in zip(starts, counts, strict=True)]
+        )
+
+
+def _bag_files(path: Path) -> tuple[list[Path], dict[str, str]]:
+    try:
+        info = yaml.safe_load((path / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    except (OSError, KeyError, TypeError, yaml.YAMLError) as error:
+        raise ValueError(f"{path}: not a readable rosbag2 bag (metadata.yaml: {error})") from None
+    files = [path / name for name in info.get("relative_file_paths") or []]
+    if not files:
+        raise ValueError(f"{path}: the bag lists no files")
+    for f in files:
+        if not f.is_file():
+            raise ValueError(f"{path}: file {f.name} listed in metadata.yaml is missing")
+    return files, {str(k): str(v) for k, v in (info.get("custom_data") or {}).items()}
+
+
+def _relative(topic: str) -> str | None:
+    for name in (*SIGNAL_TOPICS, TOPIC_FAULT):
+        if topic == "/" + name or topic.endswith("/" + name):
+            return name
+    return None
+
+
+def index_bag(path: str | Path) -> BagIndex:
+    """Read a bag once and index its signal chunks and fault states.
+
+    Raises ValueError when the bag is not one of this simulator's (no accel,
+    mesh and tacho topics), when the three topics disagree on their chunks,
+    or when a chunk's ``fault_id`` has no fault state.
+    """
+    from mcap.reader import make_reader
+
+    path = Path(path)
+    files, metadata = _bag_files(path)
+    store = gearbox_typestore()
+    topics: dict[str, TopicIndex] = {}
+    fault_states: dict[int, dict[str, Any]] = {}
+    sample_rate = math.nan
+    for file_number, file in enumerate(files):
+        with file.open("rb") as stream:
+            reader = make_reader(stream)
+            summary = reader.get_summary()
+            if summary is None:
+                raise ValueError(f"{file}: MCAP file has no summary (run gearbox-sim recover)")
+            wanted = [c.topic for c in summary.channels.values() if _relative(c.topic)]
+            for schema, channel, message in reader.iter_messages(topics=wanted):
+                name = _relative(channel.topic)
+                msg = store.deserialize_cdr(message.data, schema.name)
+                if name == TOPIC_FAULT:
+                    state = {
+                        "label": msg.label,
+                        "effective_sample_index": int(msg.effective_sample_index),
+                    }
+                    state.update({k: float(getattr(msg, k)) for k in FAULT_FIELDS})
+                    old = fault_states.setdefault(int(msg.id), state)
+                    if old != state:
+                        raise ValueError(
+                            f"{path}: fault state {msg.id} differs between two of its messages"
+                        )
+                    continue
+                entry = topics.get(name)
+                if entry is None:
+                    entry = topics[name] = TopicIndex(
+                        channel.topic,
+                        schema.name,
+                        tuple(msg.channel_names),
+                        tuple(msg.channel_units),
+                    )
+                    if name == TOPIC_ACCEL:
+                        sample_rate = float(msg.sample_rate)
+                elif entry.topic != channel.topic:
+                    raise ValueError(
+                        f"{path}: two namespaces record {name} ({entry.topic}, {channel.topic})"
+                    )
+                entry.files.append(file_number)
+                entry.log_times.append(int(message.log_time))
+                entry.first_samples.append(int(msg.first_sample_index))
+                entry.counts.append(int(msg.samples_per_channel))
+                entry.fault_ids.append(int(msg.fault_id))
+    missing = [t for t in SIGNAL_TOPICS if t not in topics]
+    if missing:
+        raise ValueError(f"{path}: not a gearbox_sim bag, no {', '.join(missing)} topic")
+    accel = topics[TOPIC_ACCEL]
+    for name in (TOPIC_MESH, TOPIC_TACHO):
+        other = topics[name]
+        if (other.first_samples, other.counts, other.fault_ids) != (
+            accel.first_samples,
+            accel.counts,
+            accel.fault_ids,
+        ):
+            raise ValueError(f"{path}: {name} and {TOPIC_ACCEL} hold different chunks")
+    order = np.argsort(accel.first_samples, kind="stable")
+    if np.any(order != np.arange(len(order))):
+        raise ValueError(f"{path}: signal chunks are not in sample order")
+    starts = np.asarray(accel.first_samples, dtype=np.int64)
+    counts = np.asarray(accel.counts, dtype=np.int64)
+    if np.any(starts[1:] < starts[:-1] + counts[:-1]):
+        raise ValueError(f"{path}: signal chunks overlap")
+    for i, fid in enumerate(accel.fault_ids):
+        if fid not in fault_states:
+            raise ValueError(
+                f"{path}: the chunk at sample {accel.first_samples[i]} has fault_id {fid}, "
+                f"but {TOPIC_FAULT} has no state {fid}"
+            )
+    # a state takes effect at the first sample of the first chunk carrying its id
+    seen: set[int] = set()
+    for i, fid in enumerate(accel.fault_ids):
+        if fid in seen:
+            continue
+        seen.add(fid)
+        effective = fault_states[fid]["effective_sample_index"]
+        if i > 0 and effective != accel.first_samples[i]:
+            raise ValueError(
+                f"{path}: fault state {fid} took effect at sample {effective}, but its first "
+                f"chunk starts at sample {accel.first_samples[i]}"
+            )
+    return BagIndex(path, files, sample_rate, metadata, topics, fault_states)
+
+
+def read_block(
+    files: list[str], topic: str, type_name: str, start_ns: int, end_ns: int,
+    first_samples: list[int], counts: list[int], n_channels: int,
+) -> np.ndarray:  # fmt: skip
+    """The samples (channels x time, float32) of consecutive chunks of one topic.
+
+    Reads only the MCAP chunks overlapping [start_ns, end_ns] (log times) and
+    checks that it got exactly the chunks the index expects.
+    """
+    from mcap.reader import make_reader
+
+    store = gearbox_typestore()
+    out = np.empty((n_channels, int(sum(counts))), dtype=np.float32)
+    expected = dict(zip(first_samples, np.cumsum([0, *counts[:-1]]), strict=True))
+    got = 0
+    for file in files:
+        with open(file, "rb") as stream:
+            reader = make_reader(stream)
+            for _, _, message in reader.iter_messages(
+                topics=[topic], starting_at=start_ns, ending_at=end_ns
+            ):
+                msg = store.deserialize_cdr(message.data, type_name)
+                at = expected.get(int(msg.first_sample_index))
+                if at is None:
+                    continue  # a chunk of the same log time outside this block
+                n = int(msg.samples_per_channel)
+                data = np.asarray(msg.data, dtype=np.float32)
+                if msg.layout == LAYOUT_INTERLEAVED:
+                    block = data.reshape(n, n_channels).T
+                else:
+                    block = data.reshape(n_channels, n)
+                out[:, at : at + n] = block
+                got += 1
+    if got != len(first_samples):
+        raise ValueError(f"{topic}: expected {len(first_samples)} chunks in the block, read {got}")
+    return out
+
+
+def _blocks(index: BagIndex, block_seconds: float) -> list[tuple[int, int]]:
+    """Consecutive chunk ranges [i0, i1) of about ``block_seconds`` each."""
+    target = max(1, round(block_seconds * index.sample_rate))
+    counts = index.counts
+    blocks, i0, acc = [], 0, 0
+    for i, c in enumerate(counts):
+        acc += int(c)
+        if acc >= target:
+            blocks.append((i0, i + 1))
+            i0, acc = i + 1, 0
+    if i0 < len(counts):
+        blocks.append((i0, len(counts)))
+    return blocks
+
+
+def topic_array(index: BagIndex, name: str, block_seconds: float) -> Any:
+    """A lazy dask array (channels x samples, float32) of one signal topic."""
+    import dask
+    import dask.array as da
+
+    topic = index.topics[name]
+    nch = len(topic.channels)
+    files = [str(f) for f in index.files]
+    parts = []
+    for i0, i1 in _blocks(index, block_seconds):
+        block_files = [files[k] for k in sorted(set(topic.files[i0:i1]))]
+        n = int(sum(topic.counts[i0:i1]))
+        loader = dask.delayed(read_block, pure=True)(
+            block_files, topic.topic, topic.type_name, topic.log_times[i0], topic.log_times[i1 - 1],
+            topic.first_samples[i0:i1], topic.counts[i0:i1], nch,
+        )  # fmt: skip
+        parts.append(da.from_delayed(loader, shape=(nch, n), dtype=np.float32))
+    return da.concatenate(parts, axis=1)
+
+
+def _label_blocks(index: BagIndex, block_seconds: float, table: np.ndarray) -> Any:
+    """Per-sample ``table[row of fault_id]`` as a lazy array chunked like the signals."""
+    import dask
+    import dask.array as da
+
+    ids = sorted(index.fault_states)
+    row = {fid: k for k, fid in enumerate(ids)}
+    chunk_rows = np.array([row[f] for f in index.topics[TOPIC_ACCEL].fault_ids], dtype=np.int64)
+    counts = index.counts
+    parts = []
+    for i0, i1 in _blocks(index, block_seconds):
+        values = dask.delayed(np.repeat, pure=True)(table[chunk_rows[i0:i1]], counts[i0:i1])
+        parts.append(da.from_delayed(values, shape=(int(counts[i0:i1].sum()),), dtype=table.dtype))
+    return da.concatenate(parts)
+
+
+def bag_attrs(index: BagIndex) -> dict[str, Any]:
+    attrs: dict[str, Any] = {"bag": str(index.path), "sample_rate": index.sample_rate}
+    for key, value in index.metadata.items():
+        attrs[key.removeprefix(META_PREFIX)] = value
+    if "seed" in attrs:
+        attrs["seed"] = int(attrs["seed"])
+    return attrs
+
+
+def open_bag(path: str | Path, *, block_seconds: float = 1.0) -> Any:
+    """A bag as an :class:`xarray.Dataset` (see the package notes); lazy, in
+    dask blocks of about ``block_seconds`` of signal."""
+    import xarray as xr
+
+    if not block_seconds > 0:
+        raise ValueError(f"block_seconds = {block_seconds!r} must be > 0")
+    index = index_bag(path)
+    data_vars, coords = lazy_variables(index, block_seconds)
+    sample_index = index.sample_index()
+    time_attrs = {"units": "s", "long_name": "time since sample 0"}
+    coords["time"] = ("time", sample_index / index.sample_rate, time_attrs)
+    coords["sample_index"] = ("time", sample_index)
+    return xr.Dataset(data_vars, coords=coords, attrs=bag_attrs(index))
+
+
+def lazy_variables(index: BagIndex, block_seconds: float) -> tuple[dict[str, Any], dict[str, Any]]:
+    """Data variables and coordinates of a bag, without ``time`` and ``sample_index``.
+
+    Signals and per-sample labels are lazy dask arrays; the fault-state table
+    (a few rows) is read already.
+    """
+    accel = topic_array(index, TOPIC_ACCEL, block_seconds)
+    mesh = topic_array(index, TOPIC_MESH, block_seconds)
+    tacho = topic_array(index, TOPIC_TACHO, block_seconds)
+    mesh_topic = index.topics[TOPIC_MESH]
+    tacho_topic = index.topics[TOPIC_TACHO]
+    data_vars: dict[str, Any] = {
+        "accel": (("channel", "time"), accel, {"units": "m/s^2", "long_name": "acceleration"}),
+    }
+    for k, (name, unit) in enumerate(zip(mesh_topic.channels, mesh_topic.units, strict=True)):
+        data_vars[name] = ("time", mesh[k], {"units": unit})
+    pulse = tacho_topic.channels.index("tacho")
+    angle = tacho_topic.channels.index("pinion_angle")
+    data_vars["tacho"] = (
+        "time", tacho[pulse], {"units": "1", "long_name": "once-per-revolution pulse"},
+    )  # fmt: skip
+    ids = sorted(index.fault_states)
+    states = [index.fault_states[i] for i in ids]
+    codes = np.array([fault_type_code(s) for s in states], dtype=np.int8)
+    coords: dict[str, Any] = {
+        "channel": ("channel", list(index.topics[TOPIC_ACCEL].channels)),
+        "pinion_angle": ("time", tacho[angle], {"units": "rad"}),
+        "fault_id": ("time", _label_blocks(index, block_seconds, np.array(ids, dtype=np.int64))),
+        "fault_type": ("time", _label_blocks(index, block_seconds, codes), _fault_type_attrs()),
+    }
+    for name in SAMPLE_LABELS:
+        table = np.array([s[name] for s in states], dtype=np.float64)
+        coords[name] = (
+            "time", _label_blocks(index, block_seconds, table), {"units": FAULT_FIELDS[name]},
+        )  # fmt: skip
+    data_vars["fault_state_id"] = ("fault_state", np.array(ids, dtype=np.int64))
+    data_vars["fault_state_label"] = (
+        "fault_state", np.array([s["label"] for s in states], dtype=object),
+    )  # fmt: skip
+    data_vars["fault_state_effective_sample_index"] = (
+        "fault_state", np.array([s["effective_sample_index"] for s in states], dtype=np.int64),
+    )  # fmt: skip
+    data_vars["fault_state_type"] = ("fault_state", codes, _fault_type_attrs())
+    for name, unit in FAULT_FIELDS.items():
+        data_vars[f"fault_state_{name}"] = (
+            "fault_state", np.array([s[name] for s in states], dtype=np.float64), {"units": unit},
+        )  # fmt: skip
+    return data_vars, coords
+
+
+def _fault_type_attrs() -> dict[str, Any]:
+    return {
+        "flag_values": np.arange(len(FAULT_TYPES), dtype=np.int8),
+        "flag_meanings": " ".join(t.replace("+", "_and_") for t in FAULT_TYPES),
+    }
