@@ -160,3 +160,171 @@ def test_open_sweep_is_lazy(sweep):
     # the graph grows per 1 s block, the signals per sample)
     assert all(isinstance(ds[v].data, da.Array) for v in ("accel", "tacho", "fault_type"))
     assert peak < 0.5 * signal_bytes, (peak, signal_bytes)
+
+
+# ---------------------------------------------------------------- export
+
+PARQUET_READER = r"""
+import json, sys
+import pyarrow.parquet as pq
+table = pq.read_table(sys.argv[1])
+rows = table.select([c for c in table.column_names if c != "sensor2_y"]).to_pylist()
+assert "gearbox_sim_ros" not in sys.modules
+print(json.dumps(rows))
+"""
+
+NETCDF_READER = r"""
+import glob, json, os, sys
+import xarray as xr
+out = []
+for path in sorted(glob.glob(os.path.join(sys.argv[1], "windows", "*.nc"))):
+    with xr.open_dataset(path) as w:
+        for k in range(w.sizes["window"]):
+            row = {v: w[v].values[k].item() for v in w.data_vars if v != "signal"}
+            if "signal" in w:
+                row["sensor1_x"] = w.signal.values[k, 0].tolist()
+            else:
+                with xr.open_dataset(os.path.join(sys.argv[1], row["signal_file"])) as s:
+                    a = row["signal_start"]
+                    row["sensor1_x"] = s.signal.values[0, a : a + row["n_samples"]].tolist()
+            out.append(row)
+assert "gearbox_sim_ros" not in sys.modules
+print(json.dumps(out))
+"""
+
+
+def _read_alone(script: str, path: Path) -> list[dict]:
+    """Rows read in a process that has only pyarrow / xarray (never this package)."""
+    result = subprocess.run(
+        [sys.executable, "-I", "-c", script, str(path)], capture_output=True, text=True,
+        timeout=120, cwd=path,
+    )  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    return json.loads(result.stdout)
+
+
+def _export(*args: str) -> subprocess.CompletedProcess:
+    result = subprocess.run(
+        [sys.executable, "-m", "gearbox_sim_ros.cli", "export", *args],
+        capture_output=True, text=True, timeout=180,
+    )  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    return result
+
+
+def _expected_windows(sweep: Path, window: int, hop: int) -> tuple[dict, dict, int]:
+    """Kept windows {(case, start): (fault_type, state)} and rosbags data, per case."""
+    kept, refs, dropped = {}, {}, 0
+    type_names = {(False, False): "healthy", (True, False): "spall", (False, True): "crack",
+                  (True, True): "spall+crack"}  # fmt: skip
+    for case in CASES:
+        ref = refs[case.id] = read_with_rosbags(sweep / case.id)
+        fid = ref["fault_id"]
+        for start in range(0, len(fid) - window + 1, hop):
+            ids = set(fid[start : start + window])
+            if len(ids) > 1:
+                dropped += 1
+                continue
+            state = ref["states"][ids.pop()]
+            key = (state.spall_width > 0, state.crack_angle > 0)
+            kept[(case.id, start)] = (type_names[key], state)
+    return kept, refs, dropped
+
+
+def _check_rows(rows: list[dict], sweep: Path, window: int, hop: int) -> None:
+    kept, refs, _ = _expected_windows(sweep, window, hop)
+    assert {(r["case_id"], r["start_sample"]) for r in rows} == set(kept)
+    assert len(rows) == len(kept)
+    for r in rows:
+        fault_type, state = kept[(r["case_id"], r["start_sample"])]
+        assert r["fault_type"] == fault_type
+        assert r["spall_width"] == state.spall_width and r["crack_angle"] == state.crack_angle
+        assert r["pinion_speed"] == state.pinion_speed
+        assert r["load_torque"] == state.load_torque
+        assert r["n_samples"] == window
+        expected = refs[r["case_id"]]["/gearbox/accel"][0, r["start_sample"] :][:window]
+        np.testing.assert_array_equal(np.asarray(r["sensor1_x"], dtype=np.float32), expected)
+    # splits per run: every case's windows in exactly one split
+    splits_of: dict[str, set] = {}
+    for r in rows:
+        splits_of.setdefault(r["case_id"], set()).add(r["split"])
+    assert all(len(s) == 1 for s in splits_of.values()), splits_of
+
+
+def test_export_parquet_windows_labels_splits_and_data_card(sweep, tmp_path):
+    out = tmp_path / "parquet"
+    window, hop = round(0.05 * FS), round(0.03 * FS)
+    _export(str(sweep), "--format", "parquet", "--window", "0.05", "--hop", "0.03",
+            "--out", str(out), "--split", "0.5,0.25,0.25", "--split-seed", "3")  # fmt: skip
+    rows = _read_alone(PARQUET_READER, out / "windows")
+    _check_rows(rows, sweep, window, hop)
+    card = json.loads((out / "datacard.json").read_text())
+    _, _, dropped = _expected_windows(sweep, window, hop)
+    assert dropped > 0 and card["window"]["dropped_transition"] == dropped
+    # the card's counts are the rows' counts
+    per_class_split: dict = {}
+    for r in rows:
+        key = (r["fault_type"], r["split"])
+        per_class_split[key] = per_class_split.get(key, 0) + 1
+    card_counts = {(c, s): n for c, row in card["counts"]["per_class_and_split"].items()
+                   for s, n in row.items() if n}  # fmt: skip
+    assert card_counts == per_class_split
+    assert card["counts"]["windows"] == len(rows)
+    # the card's split lists: disjoint, covering every case, as in the rows and splits.csv
+    lists = card["splits"]["runs"]
+    all_listed = [c for ids in lists.values() for c in ids]
+    assert sorted(all_listed) == sorted(c.id for c in CASES)
+    assert len(set(all_listed)) == len(all_listed)
+    for r in rows:
+        assert r["case_id"] in lists[r["split"]]
+    csv_rows = (out / "splits.csv").read_text().splitlines()[1:]
+    assert {line.split(",")[0]: line.split(",")[1] for line in csv_rows} == {
+        c: s for s, ids in lists.items() for c in ids
+    }
+    assert card["splits"]["seed"] == 3 and card["seeds"]["run_seeds"] == [0, 4]
+    assert set(card["label_schema"]) <= set(rows[0]) | {"sensor2_y"}
+    assert "spall_width (m)" in card["varied"] and card["varied"]["seed"] == [0, 4]
+    assert card["gearbox_config"]["gears"]["pinion"]["teeth"] == 25
+    assert {"numpy", "xarray", "pyarrow", "python"} <= set(card["versions"])
+    md = (out / "datacard.md").read_text()
+    assert "dropped" in md and "| healthy |" in md and "teeth: 25" in md
+
+
+def test_export_netcdf_inline_and_pointer_readable_with_xarray_alone(sweep, tmp_path):
+    window = round(0.1 * FS)
+    for samples in ("inline", "pointer"):
+        out = tmp_path / samples
+        _export(str(sweep), "--format", "netcdf", "--window", "0.1", "--hop", "0.1",
+                "--out", str(out), "--samples", samples)  # fmt: skip
+        rows = _read_alone(NETCDF_READER, out)
+        _check_rows(rows, sweep, window, window)
+        assert (samples == "pointer") == (out / "signals").is_dir()
+
+
+def test_export_splits_per_run_stratified_and_seeded(sweep):
+    from gearbox_sim_ros.dataset.export import SPLITS, assign_splits, find_runs
+
+    _, runs = find_runs(sweep)
+    seen = set()
+    for seed in range(20):
+        assign_splits(runs, (0.4, 0.3, 0.3), seed)
+        by_split = {s: {r.case_id for r in runs if r.split == s} for s in SPLITS}
+        assert set.union(*by_split.values()) == {c.id for c in CASES}
+        assert sum(len(v) for v in by_split.values()) == len(CASES)  # no case in two splits
+        # classes: healthy 2, spall 2, crack 1, scenario 1; per class, largest remainder of
+        # 0.4/0.3/0.3: a class of two gives train 1 + validation 1, a class of one train 1
+        assert [len(by_split[s]) for s in SPLITS] == [4, 2, 0]
+        seen.add(frozenset(by_split["train"]))
+    assert len(seen) > 1  # the seed draws which runs
+
+
+def test_export_rejects_bad_windows_with_one_line(sweep, tmp_path):
+    result = subprocess.run(
+        [sys.executable, "-m", "gearbox_sim_ros.cli", "export", str(sweep), "--format",
+         "parquet", "--window", "5", "--hop", "0.1", "--out", str(tmp_path / "x")],
+        capture_output=True, text=True, timeout=60,
+    )  # fmt: skip
+    assert result.returncode == 2
+    assert result.stderr.strip().count("\n") == 0
+    assert "--window = 5.0 s is out of range" in result.stderr
+    assert not (tmp_path / "x").exists()
