@@ -91,7 +91,8 @@ def test_worker_killed_mid_case_is_retried_and_finished_bags_untouched(local_swe
 
     out = tmp_path / "ds"
     with LocalCluster(
-        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+        n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+        dashboard_address="127.0.0.1:0",
     ) as cluster, Client(cluster) as client:  # fmt: skip
         worker_pids = set(client.run(os.getpid).values())
         assert len(worker_pids) == 2
@@ -136,3 +137,30 @@ def test_worker_killed_mid_case_is_retried_and_finished_bags_untouched(local_swe
     # every bag, the retried one included, is the reference bag
     assert bag_digests(out) == bag_digests(local_sweep)
     assert not (out / STAGING_DIR).exists()
+
+
+def test_cm_benchmark_preset_cases():
+    from gearbox_sim_ros.cli import build_parser
+    from gearbox_sim_ros.commands.sweep import cases_from_args
+    from gearbox_sim_ros.model.config import GearboxConfig
+    from gearbox_sim_ros.recording.sweep import case_config
+    from gearbox_sim_ros.stream import fault_label_text
+
+    args = build_parser().parse_args(
+        ["sweep", "--preset", "cm-benchmark", "--duration", "10", "--out", "unused"]
+    )
+    cases = cases_from_args(args)
+    assert len(cases) == 7 * 3 * 3 * 3 == 189 and len({c.id for c in cases}) == 189
+    configs = [case_config(GearboxConfig(), c) for c in cases]
+    kinds: dict[str, set] = {}
+    for config in configs:
+        label = fault_label_text(config)
+        kinds.setdefault(label.split()[0], set()).add(label)
+        assert config.signal.noise_std > 0  # so that the seeds differ
+    assert {k: len(v) for k, v in kinds.items()} == {"healthy": 1, "spall": 3, "crack": 3}
+    assert {c.operating.speed_rpm for c in configs} == {1000.0, 1500.0, 2000.0}
+    assert {c.operating.load_torque for c in configs} == {10.0, 20.0, 40.0}
+    assert {c.signal.seed for c in configs} == {0, 1, 2}
+    # --seeds overrides the preset's seeds
+    args.seeds = [5, 6]
+    assert {c.seed for c in cases_from_args(args)} == {5, 6}

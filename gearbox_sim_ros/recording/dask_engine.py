@@ -90,7 +90,7 @@ class DaskEngine:
         # one thread per worker: the model holds the GIL while it integrates
         cluster = LocalCluster(
             n_workers=self.workers, threads_per_worker=1, processes=True,
-            dashboard_address=None, silence_logs=logging.ERROR,
+            host="127.0.0.1", dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR,
         )  # fmt: skip
         return Client(cluster), cluster
 
