@@ -15,7 +15,9 @@ from . import __version__
 from .model.config import ConfigError
 
 # subcommand modules under commands/, in the order they appear in --help
-COMMANDS = ("tvms", "simulate", "bench", "generate", "sweep", "recover", "report", "demo")
+COMMANDS = (
+    "tvms", "simulate", "bench", "generate", "sweep", "recover", "report", "demo", "evaluate",
+)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -182,6 +182,12 @@ def node_parameters() -> list[NodeParameter]:
             read_only=True, low=0.1, high=60.0,
         ),
         NodeParameter(
+            "wait_for_subscribers", int, 0,
+            "before sample 0, wait (at most 30 s) until gearbox/accel has this many matched "
+            "subscribers, so they get the run from its first chunk (0 = do not wait)",
+            read_only=True, low=0, high=1000,
+        ),
+        NodeParameter(
             "warmup", float, 0.1,
             "model time simulated and discarded before sample 0 (s)",
             read_only=True, low=0.0, high=10.0,
