@@ -38,5 +38,7 @@ setup(
             "gearbox_recorder = gearbox_sim_ros.ros.recorder:main",
             "gearbox_player = gearbox_sim_ros.ros.player:main",
         ],
+        # the gearbox_sim and gearbox_evaluate fixtures for users' own tests
+        "pytest11": ["gearbox_sim = gearbox_sim_ros.evaluate.pytest_plugin"],
     },
 )

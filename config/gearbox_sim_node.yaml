@@ -43,8 +43,8 @@ gearbox_sim:
     noise_std: 0.0             # m/s^2, accelerometer noise (live)
     chunk_duration: 0.1        # s per published chunk (read-only): 5120 samples at 51.2 kHz
     warmup: 0.1                # s simulated and discarded before sample 0 (read-only)
-    wait_for_subscribers: 0    # before sample 0, wait (<= 30 s) for this many gearbox/accel
-                               # subscribers, so they get the first chunk (read-only)
+    wait_for_subscribers: 0    # before sample 0, wait (<= 30 s) until the gearbox/* topics have
+                               # this many subscriptions in all, so they get the first chunk (read-only)
     frame_prefix: "gearbox"    # frames gearbox/sensor1, gearbox/sensor2, gearbox/pinion (read-only)
 
     # ---- pacing and topics (read-only) -----------------------------------

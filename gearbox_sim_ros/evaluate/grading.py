@@ -85,6 +85,7 @@ class ScenarioGrade:
     duration_s: float
     healthy_s: float
     messages: int
+    first_message_s: float | None
     false_alarms: int
     healthy_alarm_fraction: float
     alarm_at_onset: bool
@@ -139,7 +140,8 @@ def grade_scenario(
         scenario=timeline.scenario, fault_type=timeline.fault_type,
         severity=timeline.severity, severity_value=timeline.severity_value,
         seed=timeline.seed, onset_s=onset, duration_s=timeline.duration_s,
-        healthy_s=healthy_end, messages=len(times), false_alarms=false_alarms,
+        healthy_s=healthy_end, messages=len(times), first_message_s=times[0] if times else None,
+        false_alarms=false_alarms,
         healthy_alarm_fraction=fraction,
     )  # fmt: skip
     if onset is None:

@@ -26,6 +26,7 @@ whose fault onset differs from the plan is an error, not a data point.
 
 from __future__ import annotations
 
+import hashlib
 import math
 import os
 import shlex
@@ -51,10 +52,17 @@ from std_msgs.msg import Bool, Float32, Float64
 
 from ..ros.convert import time_to_ns
 from ..ros.qos import diagnostics_qos, latched_qos, stream_qos
-from ..stream import TOPIC_ACCEL, TOPIC_FAULT
+from ..stream import (
+    TOPIC_ACCEL,
+    TOPIC_DESCRIPTION,
+    TOPIC_FAULT,
+    TOPIC_MESH,
+    TOPIC_TACHO,
+)
 from .grading import AlarmTimeline
 from .suite import RunSpec, Suite
 
+SIM_TOPICS = (TOPIC_ACCEL, TOPIC_MESH, TOPIC_TACHO, TOPIC_FAULT, TOPIC_DESCRIPTION)
 SIM_STATUS_PREFIX = "gearbox_sim:"  # the simulator's own diagnostics, never the detector's
 
 
@@ -112,6 +120,8 @@ class RunRecord:
     messages: int = 0
     ignored_messages: int = 0
     detector_lag_s: float | None = None  # stamped alarms: how far behind the stream
+    signal_sha256: str = ""  # of the accelerometer samples up to the run's end
+    phases_s: dict[str, float] = field(default_factory=dict)  # wall time of each phase
     error: str = ""
 
     def as_dict(self) -> dict[str, Any]:
@@ -135,6 +145,8 @@ class _RunState:
     first_wall: float | None = None
     last_wall: float | None = None
     max_lag: float = 0.0  # s of signal the harness was ahead of a stamped alarm
+    duration_s: float = math.inf
+    signal_hash: Any = field(default_factory=hashlib.sha256)  # accel samples of the run
 
 
 def _faulty(state: FaultState) -> bool:
@@ -202,15 +214,31 @@ class Harness:
         self.detector_sim_time: bool | None = None
         self._state = _RunState()
         self._alarm_sub = None
-        # chunks first: an alarm arriving with its chunk is taken after the chunk
-        self.node.create_subscription(SignalChunk, "/" + TOPIC_ACCEL, self._on_chunk,
-                                      stream_qos(0.1, 5.0))  # fmt: skip
-        fault_qos = latched_qos()
-        fault_qos.depth = 50
-        self.node.create_subscription(FaultState, "/" + TOPIC_FAULT, self._on_fault, fault_qos)
+        self._subscribers: int | None = None  # gearbox/accel subscribers with the detector up
+        self._sim_subs: list[Any] = []
         if self.alarm_topic != "/diagnostics":
             self.node.create_subscription(DiagnosticArray, "/diagnostics", self._on_sim_diag,
                                           diagnostics_qos())  # fmt: skip
+
+    def _subscribe_sim(self) -> None:
+        """Subscribe to the simulator's chunks and fault states (for one run).
+
+        Done once the detector is up: the node waits for these subscriptions too
+        before sample 0, so it cannot start before the detector.
+        """
+        fault_qos = latched_qos()
+        fault_qos.depth = 50
+        self._sim_subs = [
+            self.node.create_subscription(SignalChunk, "/" + TOPIC_ACCEL, self._on_chunk,
+                                          stream_qos(0.1, 5.0)),
+            self.node.create_subscription(FaultState, "/" + TOPIC_FAULT, self._on_fault,
+                                          fault_qos),
+        ]  # fmt: skip
+
+    def _unsubscribe_sim(self) -> None:
+        for sub in self._sim_subs:
+            self.node.destroy_subscription(sub)
+        self._sim_subs = []
 
     def close(self) -> None:
         self.executor.shutdown()
@@ -247,6 +275,9 @@ class Harness:
                 + self._log_hint("detector")
             )
         if self.alarm_type is not None:
+            # our subscription must have matched it, or its first alarms would be lost
+            if not self.spin(30.0, lambda: self._alarm_sub.get_publisher_count() > 0):
+                raise EvaluationError(f"the harness did not match {self.alarm_topic} in 30 s")
             return
         types = dict(self.node.get_topic_names_and_types()).get(self.alarm_topic, [])
         supported = [t for t in types if t in ALARM_TYPES]
@@ -272,6 +303,7 @@ class Harness:
         self._alarm_sub = self.node.create_subscription(
             self.alarm_type.message, self.alarm_topic, self._on_alarm, qos
         )
+        self.spin(30.0, lambda: self._alarm_sub.get_publisher_count() > 0)
         if infos and not infos[0].node_name.startswith("_NODE_NAME_UNKNOWN"):
             ns = infos[0].node_namespace.rstrip("/")
             self.detector_node = f"{ns}/{infos[0].node_name}"
@@ -311,6 +343,8 @@ class Harness:
         if first != s.end_index:
             s.gaps += 1
         s.first_index_by_fault.setdefault(int(msg.fault_id), first)
+        if first + n <= round(s.duration_s * s.fs):
+            s.signal_hash.update(memoryview(msg.data).cast("B"))
         s.end_index = first + n
         s.chunks += 1
         now = time.monotonic()
@@ -375,32 +409,52 @@ class Harness:
         self.log_dir = run_dir
         det_proc = sim_proc = None
         t_start = time.monotonic()
+        t_mark = [t_start]
+
+        def mark(phase: str) -> None:
+            now = time.monotonic()
+            record.phases_s[phase] = round(now - t_mark[0], 3)
+            t_mark[0] = now
+
         try:
+            # what the previous run left must be gone first: its simulator and its detector
+            self.spin(10.0, lambda: self.node.count_publishers("/" + TOPIC_ACCEL) == 0
+                      and (detector is None or self.publishers() == 0))  # fmt: skip
+            self.spin(0.2)  # take what is still queued from the previous run
+            mark("previous_gone")
+            # After the first run the detector's clock and subscriptions are known: the
+            # detector and the simulator start together; the simulator waits for the
+            # detector's subscriptions and ours, which we make once the detector is up.
+            together = detector is not None and self._subscribers is not None
+            self._state = _RunState(duration_s=spec.duration_s)
+            s = self._state
             if detector is not None:
-                self.spin(10.0, lambda: self.publishers() == 0)  # the previous one has gone
                 det_proc = self._start(shlex.split(detector), run_dir / "detector.log")
-            self.wait_for_detector(120.0, det_proc)
+            if not together:
+                self.wait_for_detector(120.0, det_proc)
+                self._subscribe_sim()
+                self._subscribers = sum(self.node.count_subscribers("/" + t) for t in SIM_TOPICS)
+                mark("detector_start")
             rate_factor = record.rate_factor = self.rate_factor(speed)
             scenario_file = run_dir / "scenario.yaml"
             scenario_file.write_text(spec.scenario_yaml())
-            self.spin(10.0, lambda: self.node.count_publishers("/" + TOPIC_ACCEL) == 0)
-            self.spin(0.2)  # take what is still queued from the previous run
-            # the node starts its stream once every subscriber now in the graph (ours and the
-            # detector's) has matched, so all of them get the run from sample 0
             params = {**spec.node_parameters, "rate_factor": rate_factor,
                       "scenario_file": str(scenario_file.resolve()),
-                      "wait_for_subscribers": self.node.count_subscribers("/" + TOPIC_ACCEL)}
+                      "wait_for_subscribers": self._subscribers}
             params_file = run_dir / "node_parameters.yaml"
             params_file.write_text(
                 yaml.safe_dump({"/**": {"ros__parameters": params}}, sort_keys=False)
             )  # fmt: skip
-            self._state = _RunState()
-            s = self._state
             sim_proc = self._start(
                 [_executable("gearbox_sim_node"), "--ros-args", "--params-file", str(params_file)],
                 run_dir / "simulator.log",
             )
+            if together:
+                self.wait_for_detector(120.0, det_proc)
+                self._subscribe_sim()
+                mark("detector_start")
             wall_limit = 120.0 + 3.0 * spec.duration_s / rate_factor
+            first_chunk = [False]
 
             def finished() -> bool:
                 for proc, what in ((sim_proc, "simulator"), (det_proc, "detector")):
@@ -409,6 +463,9 @@ class Harness:
                             f"{what} exited with code {proc.returncode} during the run"
                             + self._log_hint(what)
                         )
+                if s.fs is not None and not first_chunk[0]:
+                    first_chunk[0] = True
+                    mark("simulator_start")
                 return s.fs is not None and s.end_index >= round(spec.duration_s * s.fs)
 
             if not self.spin(wall_limit, finished):
@@ -417,14 +474,17 @@ class Harness:
                     f"of wall time (got {s.end_index / (s.fs or 1):.1f} s)"
                     + self._log_hint("simulator")
                 )
+            mark("stream")
             # stop the stream, then let the detector work off what it still holds
             code = _stop_process(sim_proc)
             sim_proc = None
+            mark("simulator_stop")
             if code != 0:
                 raise EvaluationError(
                     f"simulator exited with code {code}" + self._log_hint("simulator")
                 )
             self._drain(spec.duration_s)
+            mark("drain")
             record.wall_s = time.monotonic() - t_start
             return self._timeline(spec, record, chunk_duration), record
         except EvaluationError as error:
@@ -432,10 +492,12 @@ class Harness:
             record.wall_s = time.monotonic() - t_start
             return None, record
         finally:
+            self._unsubscribe_sim()
             if sim_proc is not None:
                 _stop_process(sim_proc)
             if det_proc is not None:
                 _stop_process(det_proc)
+                mark("detector_stop")
 
     def _drain(self, duration_s: float, quiet_s: float = 1.5, cap_s: float = 30.0) -> None:
         """Take the alarms still coming after the stream stopped (a detector behind it).
@@ -472,6 +534,7 @@ class Harness:
         fs = s.fs
         record.chunks, record.gaps, record.first_sample = s.chunks, s.gaps, s.first_sample
         record.simulated_s = s.end_index / fs
+        record.signal_sha256 = s.signal_hash.hexdigest()
         if self.alarm_type.stamped:
             record.detector_lag_s = s.max_lag
         if s.first_wall is not None and s.last_wall is not None and s.chunks > 1:

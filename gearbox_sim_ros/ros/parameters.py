@@ -183,8 +183,8 @@ def node_parameters() -> list[NodeParameter]:
         ),
         NodeParameter(
             "wait_for_subscribers", int, 0,
-            "before sample 0, wait (at most 30 s) until gearbox/accel has this many matched "
-            "subscribers, so they get the run from its first chunk (0 = do not wait)",
+            "before sample 0, wait (at most 30 s) until the gearbox/* topics have this many "
+            "matched subscriptions in all, so they get the run from its first chunk (0 = no wait)",
             read_only=True, low=0, high=1000,
         ),
         NodeParameter(

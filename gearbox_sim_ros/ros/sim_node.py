@@ -172,10 +172,12 @@ class GearboxSimNode(Node):
         self.create_service(StartRecording, "~/start_recording", self._start_recording_callback)
         self.create_service(Trigger, "~/stop_recording", self._stop_recording_callback)
 
-        wanted = int(node_values["wait_for_subscribers"])
-        accel_pub, give_up = self._publishers_by_topic[TOPIC_ACCEL], time.monotonic() + 30.0
-        while accel_pub.get_subscription_count() < wanted and time.monotonic() < give_up:
+        wanted, give_up = int(node_values["wait_for_subscribers"]), time.monotonic() + 30.0
+        pubs = self._publishers_by_topic.values()
+        while sum(p.get_subscription_count() for p in pubs) < wanted and time.monotonic() < give_up:
             time.sleep(0.02)  # discovery runs in the middleware's threads
+        if wanted:
+            time.sleep(1.0)  # matched here is not yet matched there: let the readers match us
         # Sample 0 is acquired "now": as late as possible, so the first chunk is not due
         # before the node can publish it (nothing above may need the session).
         self._schedule.restart(time.monotonic_ns())
