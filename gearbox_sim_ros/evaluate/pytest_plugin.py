@@ -190,7 +190,11 @@ class GearboxSim:
         return found[0]
 
     def diagnostics(self, wait: float = 5.0) -> dict[str, Any]:
-        """Latest /diagnostics statuses by name: level (0 OK, 1 WARN, 2 ERROR), message, values."""
+        """Fresh /diagnostics statuses by name: level (0 OK, 1 WARN, 2 ERROR), message, values.
+
+        Waits (up to ``wait`` s) for the simulator's next status, so nothing is stale.
+        """
+        self._diagnostics.clear()
         self.spin(wait, lambda: any(n.startswith("gearbox_sim:") for n in self._diagnostics))
         return dict(self._diagnostics)
 
