@@ -45,7 +45,8 @@ def evaluate(tmp_path: Path, detector: str, topic: str, suite: dict | None = Non
              preset: str | None = None, *extra: str, out: str = "out") -> dict:  # fmt: skip
     env = ros_environment()
     env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(REPO), env.get("PYTHONPATH")]))
-    args = [sys.executable, "-m", "gearbox_sim_ros.cli", "evaluate", "--detector", detector,
+    who = ["--detector", detector] if detector else []
+    args = [sys.executable, "-m", "gearbox_sim_ros.cli", "evaluate", *who,
             "--alarm-topic", topic, "--out", str(tmp_path / out), *extra]  # fmt: skip
     if preset:
         args += ["--preset", preset]
@@ -141,6 +142,28 @@ def test_alarm_at_onset_plus_one_second_gets_one_second_delay(tmp_path):
     assert report["facts"]["timing"] == "arrival"
     assert g["outcome"] == "detected" and g["false_alarms"] == 0
     assert 1.0 - 1e-9 <= g["delay_s"] <= 1.0 + CHUNK + 1e-9  # within one chunk
+
+
+@pytest.mark.timeout(300)
+def test_attaches_to_a_detector_that_is_already_running(tmp_path):
+    env = ros_environment()
+    detector = subprocess.Popen(
+        [*DUMMY.split(), "onset", "--delay", "0.5", *SIM_TIME.split()], env=env,
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+    )  # fmt: skip
+    try:
+        suite = {**TINY, "scenarios": [TINY["scenarios"][1]]}
+        env_domain = ["--domain-id", env["ROS_DOMAIN_ID"]]
+        args = ["--attach"] + env_domain
+        report = evaluate(tmp_path, "", "/detector/alarm", suite, None, *args)
+        assert detector.poll() is None  # we started it, so the harness must leave it running
+    finally:
+        detector.send_signal(2)
+        detector.wait(timeout=20)
+    assert report["facts"]["detector"] == "(attached to a running detector)"
+    assert report["facts"]["detector_node"] == "/dummy_onset_detector"
+    g = by_run(report)["spall-severe-s1"]
+    assert g["outcome"] == "detected" and 0.5 - 1e-9 <= g["delay_s"] <= 0.5 + CHUNK + 1e-9
 
 
 @pytest.mark.timeout(300)

@@ -32,7 +32,8 @@ def register(subparsers: Any) -> None:
     p.add_argument("--speed", type=float, default=4.0,
                    help="rate factor when the detector uses simulated time (default 4)")
     p.add_argument("--domain-id", type=int, default=None,
-                   help="ROS domain (default: ROS_DOMAIN_ID, else 0)")
+                   help="ROS domain (default: ROS_DOMAIN_ID; else a random private one in "
+                   "150..199, or 0 with --attach)")
     p.add_argument("--status-name", default="",
                    help="DiagnosticArray: only statuses whose name contains this")
     p.add_argument("--threshold", type=float, default=None,

@@ -102,6 +102,7 @@ def evaluate_detector(
         "wall_s": ev.wall_s,
         "domain_id": ev.domain_id,
         "seeds": sorted({r.seed for r in suite.runs}),
+        "fault_parameters": {n: t.parameter for n, t in suite.fault_types.items()},
         "errors": errors,
         "threshold_text": threshold_text,
         "command": command or " ".join(shlex.quote(a) for a in sys.argv),

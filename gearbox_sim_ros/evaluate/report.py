@@ -162,20 +162,20 @@ def figures(report: dict[str, Any], out_dir: Path) -> dict[str, str]:
 
     g = report["grades"]
     made: dict[str, str] = {}
-    fig, ax = plt.subplots(figsize=(6, 4))
-    for fault, levels in g["detection"].items():
+    faults = list(g["detection"]) or ["(no faulty runs)"]
+    fig, axes = plt.subplots(1, len(faults), figsize=(4 * len(faults), 3.6), squeeze=False)
+    for ax, fault in zip(axes[0], faults, strict=True):
+        levels = g["detection"].get(fault, {})
         cells = sorted(levels.items(), key=lambda kv: kv[1]["severity_value"] or 0.0)
-        ax.plot([c["severity_value"] for _, c in cells], [c["rate"] for _, c in cells],
-                "o-", label=fault)  # fmt: skip
+        ax.plot([c["severity_value"] for _, c in cells], [c["rate"] for _, c in cells], "o-")
         for sev, c in cells:
-            ax.annotate(sev, (c["severity_value"], c["rate"]), textcoords="offset points",
-                        xytext=(4, 4), fontsize=8)  # fmt: skip
-    ax.set_ylim(-0.05, 1.05)
-    ax.set_xlabel("severity (value of the fault's parameter: spall width mm, crack angle deg)")
-    ax.set_ylabel("detection rate")
-    ax.set_title(f"detection rate vs severity ({g['window_s']:g} s window)")
-    if g["detection"]:
-        ax.legend()
+            ax.annotate(f"{sev} ({c['detected']}/{c['runs']})", (c["severity_value"], c["rate"]),
+                        textcoords="offset points", xytext=(4, 4), fontsize=8)  # fmt: skip
+        ax.set_ylim(-0.05, 1.1)
+        ax.set_xlabel(report["facts"].get("fault_parameters", {}).get(fault, "severity"))
+        ax.set_ylabel("detection rate")
+        ax.set_title(fault)
+    fig.suptitle(f"detection rate vs severity ({g['window_s']:g} s window)")
     fig.tight_layout()
     fig.savefig(out_dir / FIGURES["rate"], dpi=100)
     plt.close(fig)

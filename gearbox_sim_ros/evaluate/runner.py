@@ -29,6 +29,7 @@ from __future__ import annotations
 import hashlib
 import math
 import os
+import random
 import shlex
 import shutil
 import signal
@@ -143,7 +144,7 @@ class _RunState:
     ignored: int = 0
     sim_diag: dict[str, str] = field(default_factory=dict)
     first_wall: float | None = None
-    last_wall: float | None = None
+    end_wall: float | None = None  # when the signal reached the run's end
     max_lag: float = 0.0  # s of signal the harness was ahead of a stamped alarm
     duration_s: float = math.inf
     signal_hash: Any = field(default_factory=hashlib.sha256)  # accel samples of the run
@@ -349,7 +350,6 @@ class Harness:
         s.chunks += 1
         now = time.monotonic()
         s.first_wall = s.first_wall or now
-        s.last_wall = now
 
     def _on_fault(self, msg: FaultState) -> None:
         self._state.faults[int(msg.id)] = msg
@@ -466,7 +466,10 @@ class Harness:
                 if s.fs is not None and not first_chunk[0]:
                     first_chunk[0] = True
                     mark("simulator_start")
-                return s.fs is not None and s.end_index >= round(spec.duration_s * s.fs)
+                done = s.fs is not None and s.end_index >= round(spec.duration_s * s.fs)
+                if done:
+                    s.end_wall = time.monotonic()
+                return done
 
             if not self.spin(wall_limit, finished):
                 raise EvaluationError(
@@ -537,9 +540,9 @@ class Harness:
         record.signal_sha256 = s.signal_hash.hexdigest()
         if self.alarm_type.stamped:
             record.detector_lag_s = s.max_lag
-        if s.first_wall is not None and s.last_wall is not None and s.chunks > 1:
-            span = s.last_wall - s.first_wall
-            record.achieved_speed = (s.chunks - 1) * chunk_duration / span if span > 0 else math.inf
+        if s.first_wall is not None and s.end_wall is not None and s.end_wall > s.first_wall:
+            # signal after the first chunk over the wall time it took to arrive
+            record.achieved_speed = (spec.duration_s - chunk_duration) / (s.end_wall - s.first_wall)
         for key, attr in (("late_chunks", "late_chunks"), ("skipped_chunks", "skipped_chunks")):
             if key in s.sim_diag:
                 setattr(record, attr, int(float(s.sim_diag[key])))
@@ -612,7 +615,9 @@ def run_suite(
         raise EvaluationError(f"--speed = {speed!r}: allowed > 0 and != 1 (1x is used anyway "
                               "for detectors on wall-clock time)")  # fmt: skip
     if domain_id is None:
-        domain_id = int(os.environ.get("ROS_DOMAIN_ID", "0") or 0)
+        # the user's choice; else a private one when we start the detector ourselves
+        default = "0" if detector is None else str(random.randint(150, 199))
+        domain_id = int(os.environ.get("ROS_DOMAIN_ID") or default)
     if not 0 <= domain_id <= 232:
         raise EvaluationError(f"ROS domain id = {domain_id}: allowed 0..232")
     say = progress or (lambda text: None)
