@@ -40,5 +40,7 @@ setup(
             "gearbox_player = gearbox_sim_ros.ros.player:main",
             "gearbox_dashboard = gearbox_sim_ros.dashboard.app:main",
         ],
+        # the gearbox_sim and gearbox_evaluate fixtures for users' own tests
+        "pytest11": ["gearbox_sim = gearbox_sim_ros.evaluate.pytest_plugin"],
     },
 )

@@ -46,6 +46,8 @@
     noise_std: 0.0             # m/s^2, accelerometer noise (live)
     chunk_duration: 0.1        # s per published chunk (read-only): 5120 samples at 51.2 kHz
     warmup: 0.1                # s simulated and discarded before sample 0 (read-only)
+    wait_for_subscribers: 0    # before sample 0, wait (<= 30 s) until the gearbox/* topics have
+                               # this many subscriptions in all, so they get the first chunk (read-only)
     frame_prefix: ""           # root frame (read-only); "" = from the namespace: gearbox in /,
                                # line1/gearbox in /line1 (frames <prefix>/sensor1, .../pinion;
                                # their static transforms on /tf_static)

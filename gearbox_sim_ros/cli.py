@@ -17,6 +17,7 @@ from .model.config import ConfigError
 # subcommand modules under commands/, in the order they appear in --help
 COMMANDS = (
     "tvms", "simulate", "bench", "generate", "sweep", "export", "recover", "report", "demo",
+    "evaluate",
 )
 
 

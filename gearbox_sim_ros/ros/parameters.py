@@ -186,6 +186,12 @@ def node_parameters() -> list[NodeParameter]:
             read_only=True, low=0.1, high=60.0,
         ),
         NodeParameter(
+            "wait_for_subscribers", int, 0,
+            "before sample 0, wait (at most 30 s) until the gearbox/* topics have this many "
+            "matched subscriptions in all, so they get the run from its first chunk (0 = no wait)",
+            read_only=True, low=0, high=1000,
+        ),
+        NodeParameter(
             "warmup", float, 0.1,
             "model time simulated and discarded before sample 0 (s)",
             read_only=True, low=0.0, high=10.0,
