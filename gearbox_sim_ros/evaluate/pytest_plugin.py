@@ -82,6 +82,9 @@ class GearboxSim:
                 path = workdir / "scenario.yaml"
                 path.write_text(str(scenario))
             params["scenario_file"] = str(path.resolve())
+            # the node reads files only inside allowed_directories
+            allowed = list(params.get("allowed_directories", [".", "~/.ros/gearbox_sim"]))
+            params["allowed_directories"] = [*allowed, str(path.resolve().parent)]
         self.context = rclpy.Context()
         rclpy.init(context=self.context, domain_id=self.domain_id)
         self.node = rclpy.create_node(f"gearbox_sim_test_{os.getpid()}", context=self.context)

@@ -440,6 +440,8 @@ class Harness:
             scenario_file.write_text(spec.scenario_yaml())
             params = {**spec.node_parameters, "rate_factor": rate_factor,
                       "scenario_file": str(scenario_file.resolve()),
+                      # the node reads files only inside allowed_directories: the run's own
+                      "allowed_directories": [str(run_dir.resolve())],
                       "wait_for_subscribers": self._subscribers}
             params_file = run_dir / "node_parameters.yaml"
             params_file.write_text(
