@@ -36,7 +36,6 @@ def configs(tmp_path: Path) -> dict[str, Path]:
         "malformed": "operating:\n  speed_rpm: [1500\n",
         "duplicate": "operating:\n  speed_rpm: 1000\n  speed_rpm: 1200\n",
         "string": 'operating:\n  speed_rpm: "1500"\n',
-        "exponent": "operating:\n  speed_rpm: 1e3\n",
     }
     out = {}
     for name, text in files.items():
@@ -56,11 +55,9 @@ def test_config_file_errors(configs):
         run("simulate", "--duration", "0.01", "--config", str(configs["duplicate"]))
     )
     assert "duplicate key 'speed_rpm' at line 3, column 3" in line, line
-    # a string is never taken for a number, but 1e3 is a number (YAML 1.2, JSON)
+    # a string is never taken for a number (1e3 is one: test_config.py)
     line = one_line_error(run("simulate", "--duration", "0.01", "--config", str(configs["string"])))
     assert "operating.speed_rpm = '1500' has the wrong type: expected a number" in line
-    ok = run("tvms", "--json", "--config", str(configs["exponent"]))
-    assert ok.returncode == 0, ok.stderr
 
 
 def test_simulate_out(tmp_path):
