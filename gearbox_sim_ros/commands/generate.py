@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import re
 import signal
 import sys
 import time
@@ -14,6 +13,7 @@ from ..model.config import ConfigError
 from ..recording.bag_writer import (
     DEFAULT_SPLIT_DURATION,
     DEFAULT_SPLIT_SIZE_BYTES,
+    NAMESPACE_PATTERN,
     RecordingError,
 )
 from ..recording.generate import generate_bag, graceful_stop
@@ -51,11 +51,6 @@ def add_bag_options(parser: argparse.ArgumentParser) -> None:
     )
 
 
-# a ROS namespace: absolute, tokens of letters, digits and underscores not starting
-# with a digit (rcl's rules), so a namespace never becomes a path like ../../etc
-_NAMESPACE = re.compile(r"^/(?:[A-Za-z_][A-Za-z0-9_]*(?:/[A-Za-z_][A-Za-z0-9_]*)*)?$")
-
-
 def check_bag_options(args: argparse.Namespace) -> None:
     """Reject impossible bag options before anything is written (ConfigError, rc 2)."""
     checks = (
@@ -72,7 +67,7 @@ def check_bag_options(args: argparse.Namespace) -> None:
             )
     if args.start_ns < 0:
         raise ConfigError(f"--start-ns = {args.start_ns} is out of range: allowed value >= 0 ns")
-    if not _NAMESPACE.match(args.namespace):
+    if not NAMESPACE_PATTERN.match(args.namespace):
         raise ConfigError(
             f"--namespace = {args.namespace!r} is not a ROS namespace: allowed '/' or "
             "/name[/name...] with names of letters, digits and _, not starting with a digit"

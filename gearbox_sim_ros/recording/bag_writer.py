@@ -28,6 +28,7 @@ Data safety, and why the writer is built the way it is:
 from __future__ import annotations
 
 import errno
+import re
 import shutil
 import time
 from collections.abc import Mapping
@@ -60,6 +61,10 @@ PART_PREFIX = ".part_"
 #: of a file is kept until the file is closed (see benchmarks/soak_memory.py).
 DEFAULT_SPLIT_DURATION = 300.0  # s
 DEFAULT_SPLIT_SIZE_BYTES = 1_000_000_000
+
+# a ROS namespace: absolute, tokens of letters, digits and underscores not starting
+# with a digit (rcl's rules), so a namespace never becomes a path like ../../etc
+NAMESPACE_PATTERN = re.compile(r"^/(?:[A-Za-z_][A-Za-z0-9_]*(?:/[A-Za-z_][A-Za-z0-9_]*)*)?$")
 
 #: topics of the simulator that are published latched (transient local, depth 1)
 LATCHED_SUFFIXES = ("gearbox/fault_state", "gearbox/description")
@@ -209,6 +214,8 @@ class BagRecorder:
             raise ValueError("split_duration (s) and split_size_bytes must be >= 0")
         if compression not in (None, "", "none", "zstd"):
             raise ValueError(f"compression = {compression!r}: allowed None or 'zstd'")
+        if not NAMESPACE_PATTERN.match(namespace):
+            raise ValueError(f"namespace = {namespace!r} is not a ROS namespace (/ or /a/b)")
         self.path = Path(path)
         self.name = self.path.name
         self.metadata = {str(k): str(v) for k, v in (metadata or {}).items()}
