@@ -5,6 +5,7 @@ Run (after ``bash scripts/setup.sh``)::
     source scripts/env.sh
     python benchmarks/soak_memory.py                       # 1 h, default splits
     python benchmarks/soak_memory.py --duration 3600 --compare-unsplit
+    python benchmarks/soak_memory.py --duration 1800 --variants idle   # not recording
     python benchmarks/soak_memory.py --duration 900 --warmup 600   # a shorter soak
 
 What is measured (a benchmark, not a test; it prints figures): the node is
@@ -14,16 +15,19 @@ every ``--interval`` seconds. Reported per node: RSS at the end of the
 warm-up, at the end, the maximum, and the growth after the warm-up as the
 least-squares slope (MB per hour) with the RSS change end minus warm-up.
 
-``--compare-unsplit`` runs a second node at the same time, in its own
-namespace, recording one unsplit file (``record_split_duration:=0.0``,
-``record_split_size_bytes:=0``), so both figures come from the same minutes
-of the same machine.
+``--compare-unsplit`` (or ``--variants split,unsplit``) runs a second node at
+the same time, in its own namespace, recording one unsplit file
+(``record_split_duration:=0.0``, ``record_split_size_bytes:=0``), so both
+figures come from the same minutes of the same machine; ``idle`` is a node
+that publishes but does not record (what the rest of the node does).
 
 Why an unsplit recording grows: the MCAP writer (rosbags) keeps one chunk
 index record per MCAP chunk in memory until the file is closed, to write the
 summary section. The recorder closes a chunk every 64 KiB, so that loss on a
-crash is bounded; at the default rate that is about 30 chunks per second,
-~200 bytes each: ~6 kB/s, ~20 MB per hour per open file. The default split
+crash is bounded; at the default rate that is 20 chunks per second (the accel
+and mesh messages each fill one), ~350 bytes each with the Python objects:
+~25 MB per hour of an open file by tracemalloc (printed first), 17 MB/h of
+RSS in a one-hour soak (README, Measured figures). The default split
 (300 s or 1 GB, see ``bag_writer.DEFAULT_SPLIT_DURATION``) closes the file
 and frees its index every 5 minutes, so RSS is flat once the first file has
 been closed (allocations of the next file reuse the freed memory).
@@ -59,13 +63,18 @@ def rss_mb(pid: int) -> float:
     raise RuntimeError(f"no VmRSS for pid {pid}")
 
 
-def start_node(namespace: str, directory: Path, split: bool) -> subprocess.Popen:
+#: what each variant's node does: (records, splits)
+VARIANTS = {"split": (True, True), "unsplit": (True, False), "idle": (False, False)}
+
+
+def start_node(namespace: str, directory: Path, variant: str) -> subprocess.Popen:
+    record, split = VARIANTS[variant]
     args = [
         str(NODE), "--ros-args", "--params-file", str(PARAMS), "-r", f"__ns:={namespace}",
-        "-p", "record:=true", "-p", f"record_directory:={directory}",
+        "-p", f"record:={'true' if record else 'false'}", "-p", f"record_directory:={directory}",
         "-p", f"allowed_directories:=['{directory}']",
     ]  # fmt: skip
-    if not split:
+    if record and not split:
         args += ["-p", "record_split_duration:=0.0", "-p", "record_split_size_bytes:=0"]
     return subprocess.Popen(
         args, env=ros_environment(), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True
@@ -142,6 +151,11 @@ def main() -> int:
     parser.add_argument("--warmup", type=float, default=600.0, help="s left out of the fit")
     parser.add_argument("--interval", type=float, default=10.0, help="s between RSS samples")
     parser.add_argument("--compare-unsplit", action="store_true", help="also an unsplit node")
+    parser.add_argument(
+        "--variants", default="split",
+        help="comma-separated nodes to run side by side: split (records, default splits), "
+        "unsplit (records one file), idle (publishes, does not record); default split",
+    )  # fmt: skip
     parser.add_argument("--keep-bags", action="store_true", help="do not delete split files")
     parser.add_argument("--csv", metavar="FILE", help="write the samples (t, rss per node)")
     parser.add_argument(
@@ -152,14 +166,17 @@ def main() -> int:
         writer_index_growth()
     ros_environment()
     work = Path(tempfile.mkdtemp(prefix="gearbox_soak_"))
-    runs = {"split (default)": ("/soak_split", True)}
-    if args.compare_unsplit:
-        runs["unsplit"] = ("/soak_unsplit", False)
+    variants = [v.strip() for v in args.variants.split(",") if v.strip()]
+    if args.compare_unsplit and "unsplit" not in variants:
+        variants.append("unsplit")
+    unknown = [v for v in variants if v not in VARIANTS]
+    if unknown or not variants:
+        parser.error(f"--variants: unknown {unknown}; allowed {', '.join(VARIANTS)}")
     procs = {}
-    for name, (namespace, split) in runs.items():
-        directory = work / namespace.strip("/")
+    for name in variants:
+        directory = work / name
         directory.mkdir()
-        procs[name] = (start_node(namespace, directory, split), directory)
+        procs[name] = (start_node(f"/soak_{name}", directory, name), directory)
     pids = [p.pid for p, _ in procs.values()]
     print(f"soak: {args.duration:g} s, bags under {work}, nodes {pids}")
     samples: dict[str, list[float]] = {name: [] for name in procs}
@@ -182,7 +199,7 @@ def main() -> int:
             times.append(time.monotonic() - start)
             for name, (proc, directory) in procs.items():
                 samples[name].append(rss_mb(proc.pid))
-                if name.startswith("split") and not args.keep_bags:
+                if name == "split" and not args.keep_bags:
                     prune_completed(directory)
             if len(times) % 30 == 0:
                 now = ", ".join(f"{n} {s[-1]:.1f} MB" for n, s in samples.items())
