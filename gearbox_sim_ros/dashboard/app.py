@@ -51,6 +51,11 @@ def build_parser() -> argparse.ArgumentParser:
     )  # fmt: skip
     parser.add_argument("--port", type=int, default=8080, help="TCP port (0 = any free port)")
     parser.add_argument(
+        "--nice", type=int, default=5,
+        help="raise the dashboard's niceness by this much (default 5): on a shared machine "
+        "the simulator, which must keep real time, gets the CPU first; 0 = leave it",
+    )  # fmt: skip
+    parser.add_argument(
         "--token", default=None,
         help="token the page must send with control actions (default: none on loopback, "
         "a generated one on any other address)",
@@ -69,6 +74,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     if token is None and not is_loopback(args.host):
         token = secrets.token_urlsafe(16)
     namespaces = list(dict.fromkeys(args.namespace or ["/"]))
+    if args.nice > 0:
+        os.nice(args.nice)  # a viewer: never before the simulator it shows
 
     rclpy.init(args=args_in, signal_handler_options=SignalHandlerOptions.NO)
     node = rclpy.create_node(f"gearbox_dashboard_{os.getpid()}")

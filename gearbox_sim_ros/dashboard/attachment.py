@@ -9,7 +9,7 @@ threads, once per new chunk and channel however many tabs ask for it.
 Indicator trends come from the monitor node (``gearbox/indicators``) while it
 publishes, otherwise the dashboard computes the same indicators itself with
 :func:`gearbox_sim_ros.ros.monitor_node.compute_indicators` (the package's
-analysis functions) over the last second, every half second of signal.
+analysis functions) over the last second, every second of signal.
 """
 
 from __future__ import annotations
@@ -38,7 +38,13 @@ from . import views
 #: the trends shown on the page (ConditionIndicators names)
 TREND_NAMES = ("rms", "kurtosis", "crest_factor", "fm4", "f_r1_envelope")
 BUFFER_SECONDS = 1.0  # spectra and indicators use the last second
-INDICATOR_PERIOD = 0.5  # s of signal between the dashboard's own indicator evaluations
+# the rings hold a little more, so a window ending at the last tacho chunk (which may
+# arrive after its accel chunk) is still whole
+RING_SECONDS = BUFFER_SECONDS + 0.3
+# s of signal between the dashboard's own indicator evaluations (one costs ~25-45 ms of
+# CPU here, mostly the TSA for FM4: every 1 s keeps the dashboard well under 15 % of a core)
+INDICATOR_PERIOD = 1.0
+SPECTRUM_EVERY = 2  # chunks between spectrum updates (5 per second; the waveform every chunk)
 MONITOR_TIMEOUT = 3.0  # s without gearbox/indicators before the dashboard computes them
 WAVEFORM_COLUMNS = 800
 SPECTRUM_POINTS = 900
@@ -113,6 +119,7 @@ class Attachment:
         self._own_next: dict[str, int] = {}
         self._cache: dict[tuple[str, float], tuple[int, dict[str, Any]]] = {}
         self._compute_lock = threading.Lock()
+        self._spectra_cache: dict[str, tuple[int, dict[str, Any]]] = {}
         self.parameters: dict[str, Any] = {}
         self.limits: dict[str, tuple[float, float]] = {}
 
@@ -149,7 +156,7 @@ class Attachment:
             if self.ring is None or fs != self.fs or names != self.channel_names:
                 self.fs = fs
                 self.channel_names = names
-                self.ring = views.SampleRing(len(names), round(BUFFER_SECONDS * fs))
+                self.ring = views.SampleRing(len(names), round(RING_SECONDS * fs))
                 self.own_trends.clear()
                 self._own_next.clear()
             self.channel_units = list(msg.channel_units)
@@ -173,7 +180,7 @@ class Attachment:
             else data[c * n : (c + 1) * n]
         )
         with self._lock:
-            capacity = round(BUFFER_SECONDS * float(msg.sample_rate))
+            capacity = round(RING_SECONDS * float(msg.sample_rate))
             if self.angle is None or self.angle.capacity != capacity:
                 self.angle = views.SampleRing(1, capacity)
             self.angle.push(int(msg.first_sample_index), angle[np.newaxis, :])
@@ -193,7 +200,11 @@ class Attachment:
                 or (self.timeline[-1]["stamp_ns"] != fault["stamp_ns"])
             ):
                 self.timeline.append(fault)
+            changed = self.fault is None or self.fault["id"] != fault["id"]
             self.fault = fault
+            if changed:  # show a new fault state at once, not with the next chunk
+                self.version += 1
+                self.changed.notify_all()
 
     def _on_description(self, msg: GearboxDescription) -> None:
         with self._lock:
@@ -261,13 +272,14 @@ class Attachment:
             fs = self.fs
             x = None
             if self.ring is not None and channel in names and self.ring.count:
-                x = self.ring.latest(self.ring.capacity)[names.index(channel)].astype(np.float64)
+                n = round(BUFFER_SECONDS * fs)
+                x = self.ring.latest(n)[names.index(channel)].astype(np.float64)
             # the indicators' window: the last second that both accel and tacho hold
             # (the tacho chunk of the newest accel chunk may not have arrived yet)
             window_x = window_angle = None
             window_end = None
             if x is not None and self.ring is not None and self.ring.end_index is not None:
-                n = self.ring.capacity
+                n = round(BUFFER_SECONDS * fs)
                 window_end = self.ring.end_index
                 if self.angle is not None and self.angle.end_index is not None:
                     end = min(window_end, self.angle.end_index)
@@ -306,21 +318,33 @@ class Attachment:
             lo, hi = views.min_max_columns(x[-n:], WAVEFORM_COLUMNS)
             frame["waveform"] = {"duration": n / fs, "min": _b64(lo), "max": _b64(hi)}
         if x is not None and x.size >= round(0.5 * fs) and "gmf" in freqs:
-            fmax = min(0.45 * fs, 3.5 * freqs["gmf"])
-            env_max = min(0.45 * fs, 1.25 * max(
-                freqs.get(n, 0.0) for n in views.ENVELOPE_MARKS
-            ))  # fmt: skip
-            spec = views.spectra(x, fs, fmax, env_max, SPECTRUM_POINTS)
-            frame["spectrum"] = {
-                "df": spec["df"], "amp": _b64(spec["amp"]),
-                "marks": views.spectrum_marks(freqs),
-            }  # fmt: skip
-            frame["envelope"] = {
-                "df": spec["env_df"], "amp": _b64(spec["env"]),
-                "marks": views.envelope_marks(freqs),
-            }  # fmt: skip
+            frame.update(self._spectra(channel, x, fs, freqs, frame["version"]))
         frame["trends"] = self._trends(channel, window_x, window_angle, window_end, freqs, monitor)
         return frame
+
+    def _spectra(
+        self, channel: str, x: np.ndarray, fs: float, freqs: dict[str, float], version: int
+    ) -> dict[str, Any]:
+        """Spectrum and envelope spectrum, recomputed every SPECTRUM_EVERY chunks.
+
+        The marks follow the speed at once (they are cheap); ``spectra_version``
+        tells the page whether the spectra themselves are new.
+        """
+        marks = {"spectrum": views.spectrum_marks(freqs), "envelope": views.envelope_marks(freqs)}
+        cached = self._spectra_cache.get(channel)
+        if cached is None or version - cached[0] >= SPECTRUM_EVERY or version < cached[0]:
+            fmax = min(0.45 * fs, 3.5 * freqs["gmf"])
+            env_max = min(0.45 * fs, 1.25 * max(freqs.get(n, 0.0) for n in views.ENVELOPE_MARKS))
+            spec = views.spectra(x, fs, fmax, env_max, SPECTRUM_POINTS)
+            cached = (version, {
+                "spectrum": {"df": spec["df"], "amp": _b64(spec["amp"])},
+                "envelope": {"df": spec["env_df"], "amp": _b64(spec["env"])},
+            })  # fmt: skip
+            self._spectra_cache[channel] = cached
+        out: dict[str, Any] = {"spectra_version": cached[0]}
+        for key in ("spectrum", "envelope"):
+            out[key] = {**cached[1][key], "marks": marks[key]}
+        return out
 
     def _trends(
         self,

@@ -169,6 +169,16 @@ function render(f) {
       series: [{ kind: "band", x0: -f.waveform.duration, dx: dt, lo, hi }],
     });
   }
+  // spectra and trends change less often than the waveform: redraw them only then
+  const slowKey = `${f.spectra_version}|${f.channel}|${JSON.stringify((f.spectrum || {}).marks || [])}|` +
+    `${(f.trends || {}).points ? f.trends.points.length + ":" + (f.trends.points.at(-1) || {}).t_ns : ""}|` +
+    `${(f.timeline || []).length}`;
+  const redrawSlow = slowKey !== dash.slowKey || dash.frames % 10 === 0;
+  dash.slowKey = slowKey;
+  if (redrawSlow) drawSlow(f, unit);
+}
+
+function drawSlow(f, unit) {
   if (f.spectrum) {
     const a = decode(f.spectrum.amp);
     const db = Array.from(a, (v) => 20 * Math.log10(Math.max(v, 1e-9)));
@@ -182,10 +192,13 @@ function render(f) {
   }
   if (f.envelope) {
     const e = decode(f.envelope.amp);
+    const edb = Array.from(e, (v) => 10 * Math.log10(Math.max(v, 1e-12)));  // a power: 10 log10
+    const etop = Math.max(...edb);
     drawPlot($("envelope"), {
       title: "squared-envelope spectrum (1 s); f_r1, f_r2, BPFO, BPFI, FTF marked",
-      x: [0, e.length * f.envelope.df], xLabel: "Hz", yLabel: `(${unit})²`,
-      marks: f.envelope.marks, series: [{ kind: "line", x0: 0, dx: f.envelope.df, y: Array.from(e) }],
+      x: [0, e.length * f.envelope.df], y: [etop - 60, etop + 3], xLabel: "Hz",
+      yLabel: `dB re 1 (${unit})²`, marks: f.envelope.marks,
+      series: [{ kind: "line", x0: 0, dx: f.envelope.df, y: edb }],
     });
   }
   const tr = f.trends || { points: [] };
@@ -201,7 +214,7 @@ function render(f) {
   }
   $("trend-source").textContent = tr.source === "monitor"
     ? `indicators from the monitor node (${tr.channel}, 1 s windows)`
-    : `indicators computed in the dashboard (${tr.channel}, 1 s windows every 0.5 s); start gearbox_monitor_node to use its values`;
+    : `indicators computed in the dashboard (${tr.channel}, 1 s windows every 1 s); start gearbox_monitor_node to use its values`;
   drawTimeline($("timeline"), f.timeline || [], f.stamp_ns);
 }
 
