@@ -30,6 +30,7 @@ import rclpy
 from gearbox_sim_msgs.msg import ChannelStats, FaultState, SignalChunk, SignalPreview
 from rclpy.executors import SingleThreadedExecutor
 
+from gearbox_sim_ros.dashboard.app import resolve_token
 from gearbox_sim_ros.dashboard.headless import chromium
 from gearbox_sim_ros.dashboard.server import is_loopback
 from gearbox_sim_ros.ros.client import NodeClient
@@ -60,8 +61,11 @@ def _stop(proc: subprocess.Popen) -> tuple[int, str, str]:
     return proc.returncode, out, err
 
 
-def _start_dashboard(*extra: str) -> tuple[subprocess.Popen, str]:
-    proc = _start(str(BIN / "gearbox_dashboard"), "--port", "0", *extra)
+def _start_dashboard(*extra: str, nice: bool = False) -> tuple[subprocess.Popen, str]:
+    # the rig's dashboard runs at the test's priority (--nice 0): on a loaded test machine
+    # its default nice +5 starves it, and these tests are about what it does, not its priority
+    args = [] if nice else ["--nice", "0"]
+    proc = _start(str(BIN / "gearbox_dashboard"), "--port", "0", *args, *extra)
     line = proc.stdout.readline()  # "gearbox_dashboard: serving http://127.0.0.1:PORT/ for ..."
     match = re.search(r"serving (http://\S+)", line)
     if match is None:
@@ -243,8 +247,12 @@ def test_one_dashboard_serves_each_attached_simulator(rig):
 
 
 def test_control_requests_need_the_header_and_the_token(rig):
-    proc, url = _start_dashboard("--namespace", NS_A, "--token", "t0ken")
+    proc, url = _start_dashboard("--namespace", NS_A, "--token", "t0ken", nice=True)
     try:
+        # by default the dashboard runs 5 nicer than whoever started it
+        mine = int(Path("/proc/self/stat").read_text().rsplit(")", 1)[1].split()[16])
+        theirs = int(Path(f"/proc/{proc.pid}/stat").read_text().rsplit(")", 1)[1].split()[16])
+        assert theirs == min(19, mine + 5)
         body = {"ns": NS_A, "values": {"noise_std": 0.0}}
         code, reply = _post(url + "api/set", body, {})
         assert code == 403 and "X-Gearbox-Dashboard" in reply["reasons"][0]
@@ -265,6 +273,12 @@ def test_control_requests_need_the_header_and_the_token(rig):
         assert code == 0, err
     assert is_loopback("127.0.0.1") and is_loopback("::1") and is_loopback("localhost")
     assert not is_loopback("0.0.0.0") and not is_loopback("192.0.2.1")
+    # any other address than loopback gets a token even when none was given
+    assert resolve_token("127.0.0.1", None) is None
+    assert resolve_token("127.0.0.1", "given") == "given"
+    generated = resolve_token("0.0.0.0", None)
+    assert generated and len(generated) >= 16 and generated != resolve_token("0.0.0.0", None)
+    assert resolve_token("0.0.0.0", "given") == "given"
 
 
 # ------------------------------------------------------------------ the page in Chromium

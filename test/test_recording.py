@@ -39,6 +39,7 @@ from gearbox_sim_ros.stream import (
     SIGNAL_CHUNK,
     Publication,
 )
+from gearbox_sim_ros.summaries import CHANNEL_STATS, SIGNAL_PREVIEW
 
 FS = 51200.0
 START_NS = 1_700_000_000_123_456_789
@@ -82,10 +83,11 @@ def test_layout_reads_with_mcap_and_metadata(scenario_bag):
         assert {s.encoding for s in summary.schemas.values()} == {"ros2msg"}
         assert {c.message_encoding for c in summary.channels.values()} == {"cdr"}
         assert {s.name for s in summary.schemas.values()} == {
-            SIGNAL_CHUNK, FAULT_STATE, GEARBOX_DESCRIPTION,
+            SIGNAL_CHUNK, FAULT_STATE, GEARBOX_DESCRIPTION, CHANNEL_STATS, SIGNAL_PREVIEW,
         }  # fmt: skip
         assert {c.topic for c in summary.channels.values()} == {
             *SIGNAL_TOPICS, "/gearbox/fault_state", "/gearbox/description",
+            "/gearbox/stats", "/gearbox/preview",
         }  # fmt: skip
         count = sum(1 for _ in reader.iter_messages())
         assert count == summary.statistics.message_count

@@ -63,6 +63,13 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def resolve_token(host: str, token: str | None) -> str | None:
+    """The token control requests need: the one given, else a new one off loopback."""
+    if token is None and not is_loopback(host):
+        return secrets.token_urlsafe(16)
+    return token
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point ``gearbox_dashboard``: serve until SIGINT or SIGTERM, then exit 0."""
     args_in = list(sys.argv if argv is None else ["gearbox_dashboard", *argv])
@@ -70,9 +77,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not 0 <= args.port <= 65535:
         print(f"gearbox_dashboard: error: --port = {args.port}: allowed 0..65535", file=sys.stderr)
         return 2
-    token = args.token
-    if token is None and not is_loopback(args.host):
-        token = secrets.token_urlsafe(16)
+    token = resolve_token(args.host, args.token)
     namespaces = list(dict.fromkeys(args.namespace or ["/"]))
     if args.nice > 0:
         os.nice(args.nice)  # a viewer: never before the simulator it shows
