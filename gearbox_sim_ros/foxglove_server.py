@@ -108,9 +108,7 @@ class FoxgloveStream:
         self._channels = {
             topic: foxglove.Channel(
                 f"{prefix}/{topic}",
-                schema=foxglove.Schema(
-                    name=name, encoding="jsonschema", data=_json_bytes(schema)
-                ),
+                schema=foxglove.Schema(name=name, encoding="jsonschema", data=_json_bytes(schema)),
                 message_encoding="json",
                 context=self._context,
             )

@@ -155,10 +155,12 @@ class GearboxSimNode(Node):
             # time-series views of the accel chunks (summaries.py)
             TOPIC_STATS: self.create_publisher(message_class(CHANNEL_STATS), TOPIC_STATS, stream),
             TOPIC_PREVIEW: self.create_publisher(
-                message_class(SIGNAL_PREVIEW), TOPIC_PREVIEW,
-                stream_qos(1.0 / max(options.preview_rate, 1.0),
-                           float(node_values["history_duration"])),
-            ),  # fmt: skip
+                message_class(SIGNAL_PREVIEW),
+                TOPIC_PREVIEW,
+                stream_qos(
+                    1.0 / max(options.preview_rate, 1.0), float(node_values["history_duration"])
+                ),
+            ),
         }
         self._diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", diagnostics_qos())
         self._foxglove = None  # optional Foxglove WebSocket server (foxglove_server.py)
