@@ -52,7 +52,9 @@
 
     # ---- pacing and topics (read-only) -----------------------------------
     rate_factor: 1.0           # simulated s per wall-clock s; 1 = real time, 0 = as fast as
-                               # possible; anything but 1 also publishes /clock
+                               # possible; anything but 1 also publishes /clock.
+                               # use_sim_time:=true (ROS's own parameter) makes the node
+                               # follow an external /clock instead; it needs rate_factor 1
     max_lag: 1.0               # s behind schedule before giving up the lag (counted as
                                # skipped) instead of catching up
     history_duration: 5.0      # s of chunks kept for slow reliable subscribers (QoS depth)
