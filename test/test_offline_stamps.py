@@ -1,4 +1,5 @@
-"""Offline bags are stamped like a recording: wall-clock time at start, unless --start-ns.
+"""Offline bags are stamped like a recording (wall clock at start, unless --start-ns)
+and named like the node (frames from the namespace).
 
 ``gearbox-sim generate`` and ``gearbox-sim sweep`` through their command lines;
 the stamps are read back from the bags with rosbags.
@@ -63,3 +64,14 @@ def test_sweep_stamps_each_case_from_the_wall_clock_or_from_start_ns(tmp_path):
     sweep(tmp_path / "fixed", "--start-ns", "42")
     bags = sorted(p for p in (tmp_path / "fixed").iterdir() if p.is_dir())
     assert [_accel_stamps(b)[0] for b in bags] == [42, 42]
+
+
+def test_generate_in_a_namespace_names_the_frames_as_the_node_would(tmp_path):
+    bag = tmp_path / "ns"
+    assert gearbox_sim(["generate", "--duration", "0.1", "--out", str(bag), "--namespace",
+                        "/line1", "--start-ns", "0", "--quiet"]) == 0  # fmt: skip
+    msgs = {m.topic: m.message for m in read_messages(bag)}
+    assert list(msgs["/line1/gearbox/accel"].channel_frames)[0] == "line1/gearbox/sensor1"
+    tf = msgs["/tf_static"]  # absolute, as tf2 publishes it, whatever the namespace
+    assert {t.header.frame_id for t in tf.transforms} == {"line1/gearbox"}
+    assert "line1/gearbox/sensor2" in {t.child_frame_id for t in tf.transforms}

@@ -82,10 +82,10 @@ def test_layout_reads_with_mcap_and_metadata(scenario_bag):
         assert {s.encoding for s in summary.schemas.values()} == {"ros2msg"}
         assert {c.message_encoding for c in summary.channels.values()} == {"cdr"}
         assert {s.name for s in summary.schemas.values()} == {
-            SIGNAL_CHUNK, FAULT_STATE, GEARBOX_DESCRIPTION,
+            SIGNAL_CHUNK, FAULT_STATE, GEARBOX_DESCRIPTION, "tf2_msgs/msg/TFMessage",
         }  # fmt: skip
         assert {c.topic for c in summary.channels.values()} == {
-            *SIGNAL_TOPICS, "/gearbox/fault_state", "/gearbox/description",
+            *SIGNAL_TOPICS, "/gearbox/fault_state", "/gearbox/description", "/tf_static",
         }  # fmt: skip
         count = sum(1 for _ in reader.iter_messages())
         assert count == summary.statistics.message_count
@@ -104,7 +104,7 @@ def test_layout_reads_with_mcap_and_metadata(scenario_bag):
         assert md["type_description_hash"] == store.hash_rihs01(md["type"])
         assert md["type_description_hash"].startswith("RIHS01_")
         durability = md["offered_qos_profiles"][0]["durability"]
-        latched = name in ("/gearbox/fault_state", "/gearbox/description")
+        latched = name in ("/gearbox/fault_state", "/gearbox/description", "/tf_static")
         assert durability == ("transient_local" if latched else "volatile"), name
     assert sum(t["message_count"] for t in topics.values()) == count
     custom = read_custom_data(scenario_bag)
@@ -201,7 +201,9 @@ def test_split_files_each_carry_fault_state_and_description(tmp_path):
             reader = make_reader(stream)
             seen = [ch.topic for _, ch, _ in reader.iter_messages()]
             # fault_period 0: only the split re-write labels the later files
-            assert seen[:2] == ["/gearbox/description", "/gearbox/fault_state"], f.name
+            assert seen[:3] == ["/gearbox/description", "/tf_static", "/gearbox/fault_state"], (
+                f.name
+            )
             total += len(seen)
         accel = [m for m in _file_messages(f) if m[0] == "/gearbox/accel"]
         assert accel[0][1].first_sample_index == first_index

@@ -468,8 +468,8 @@ def test_recording_service_writes_a_bag(sim, observer, tmp_path):
     with Reader(bag) as reader:
         topics = {c.topic: c for c in reader.connections}
         assert {"/gearbox/accel", "/gearbox/fault_state", "/gearbox/description"} <= set(topics)
-        first = [c.topic for c, _, _ in list(reader.messages())[:2]]
-        assert set(first) == {"/gearbox/description", "/gearbox/fault_state"}
+        first = [c.topic for c, _, _ in list(reader.messages())[:3]]
+        assert set(first) == {"/gearbox/description", "/tf_static", "/gearbox/fault_state"}
         assert topics["/gearbox/accel"].msgcount >= 8
 
 
