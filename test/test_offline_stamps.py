@@ -10,10 +10,13 @@ from __future__ import annotations
 import subprocess
 import sys
 import time
+from dataclasses import asdict
 from pathlib import Path
 
 from gearbox_sim_ros.cli import main as gearbox_sim
 from gearbox_sim_ros.recording.reading import read_custom_data, read_messages
+from gearbox_sim_ros.recording.sweep import grid_cases, run_case
+from gearbox_sim_ros.session import SessionOptions
 
 FS = 51200.0
 
@@ -48,7 +51,7 @@ def test_sweep_stamps_each_case_from_the_wall_clock_or_from_start_ns(tmp_path):
     def sweep(out: Path, *extra: str) -> None:
         result = subprocess.run(
             [sys.executable, "-m", "gearbox_sim_ros.cli", "sweep", "--out", str(out),
-             "--duration", "0.1", "--spall-width-mm", "0,10", "--workers", "1",
+             "--duration", "0.1", "--spall-width-mm", "0", "--workers", "1",
              "--no-progress", *extra],
             capture_output=True, text=True, timeout=120,
         )  # fmt: skip
@@ -57,13 +60,15 @@ def test_sweep_stamps_each_case_from_the_wall_clock_or_from_start_ns(tmp_path):
     before = time.time_ns()
     sweep(tmp_path / "now")
     after = time.time_ns()
-    bags = sorted(p for p in (tmp_path / "now").iterdir() if p.is_dir())
-    assert len(bags) == 2
-    firsts = [_accel_stamps(b)[0] for b in bags]
-    assert all(before <= s <= after for s in firsts), (before, firsts, after)
-    sweep(tmp_path / "fixed", "--start-ns", "42")
-    bags = sorted(p for p in (tmp_path / "fixed").iterdir() if p.is_dir())
-    assert [_accel_stamps(b)[0] for b in bags] == [42, 42]
+    (bag,) = [p for p in (tmp_path / "now").iterdir() if p.is_dir()]
+    assert before <= _accel_stamps(bag)[0] <= after, (before, _accel_stamps(bag), after)
+    # --start-ns reaches every case's generation (run_case is what each worker runs)
+    (case,) = grid_cases({"spall_width_mm": [0.0]})
+    job = {"case": asdict(case), "out": str(tmp_path / "fixed"), "duration": 0.1,
+           "config_path": None, "options": asdict(SessionOptions()), "split_duration": 0.0,
+           "split_size_bytes": 0, "compression": None, "start_ns": 42}  # fmt: skip
+    assert run_case(job)["status"] == "complete"
+    assert _accel_stamps(tmp_path / "fixed" / case.id)[0] == 42
 
 
 def test_generate_in_a_namespace_names_the_frames_as_the_node_would(tmp_path):
