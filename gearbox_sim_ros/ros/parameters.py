@@ -158,7 +158,8 @@ def node_parameters() -> list[NodeParameter]:
         NodeParameter(
             "rate_factor", float, 1.0,
             "simulated seconds per wall-clock second: 1 = real time, 0 = as fast as "
-            "possible; anything but 1 also publishes /clock (use_sim_time for consumers)",
+            "possible; anything but 1 also publishes /clock (use_sim_time for consumers). "
+            "With use_sim_time the node follows an external /clock instead: keep 1",
             read_only=True, low=0.0, high=1000.0,
         ),
         NodeParameter(
