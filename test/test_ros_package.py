@@ -33,19 +33,23 @@ CHUNK_NS = 100_000_000
 pytestmark = pytest.mark.timeout(150)
 
 # /clock at half speed from monotonic time, which all processes share: the test
-# knows the clock's value at any moment. argv: start monotonic (s), start (ns)
+# knows the clock's value at any moment. argv: start monotonic (s), start (ns),
+# and optionally a loop period (s of clock time: it jumps back to the start, as a
+# looping bag replay does)
 HALF_SPEED_CLOCK = """
 import sys, time
 import rclpy
 from builtin_interfaces.msg import Time
 from rosgraph_msgs.msg import Clock
 m0, t0 = float(sys.argv[1]), int(sys.argv[2])
+loop = float(sys.argv[3]) if len(sys.argv) > 3 else 0.0
 rclpy.init()
 node = rclpy.create_node("half_speed_clock")
 pub = node.create_publisher(Clock, "/clock", 10)
 try:
     while rclpy.ok():
-        ns = t0 + int(0.5 * (time.monotonic() - m0) * 1e9)
+        elapsed = 0.5 * (time.monotonic() - m0)
+        ns = t0 + int((elapsed % loop if loop else elapsed) * 1e9)
         pub.publish(Clock(clock=Time(sec=ns // 10**9, nanosec=ns % 10**9)))
         time.sleep(0.005)
 except KeyboardInterrupt:
@@ -199,6 +203,43 @@ def test_use_sim_time_follows_a_half_speed_clock(watch):
     ratio = (m_b.first_sample_index - m_a.first_sample_index) / FS / (t_b - t_a)
     assert 0.4 < ratio < 0.6, ratio
     assert list(chunks[0][1].channel_frames)[0] == "rig_a/sensor1"  # frame_prefix overrides
+
+
+def test_use_sim_time_restarts_at_sample_0_when_the_clock_jumps_back(watch):
+    """A looping replay: /clock runs 1.5 s, then jumps back to its start, again and again."""
+    m0, t0, loop = time.monotonic(), 2_000_000_000_000, 1.5
+    clock = subprocess.Popen(
+        [sys.executable, "-c", HALF_SPEED_CLOCK, repr(m0), str(t0), repr(loop)],
+        env=ros_environment(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    proc = _node("--params-file", str(SHIPPED_PARAMS), "-r", "__ns:=/simloop",
+                 "-p", "use_sim_time:=true")  # fmt: skip
+    chunks = watch.chunks("/simloop/gearbox/accel")
+
+    def restarts() -> int:
+        return sum(1 for _, m in chunks if m.first_sample_index == 0)
+
+    try:
+        watch.spin_until(lambda: restarts() >= 3, 90.0, "two restarts at sample 0", proc)
+        assert proc.poll() is None
+    finally:
+        code, err = _stop(proc)
+        clock.send_signal(signal.SIGINT)
+        clock.communicate(timeout=20)
+    assert code == 0, err
+    assert "jumped back" in err
+    # each run: contiguous from sample 0, stamped from a time within the clock's loop
+    runs: list[list[SignalChunk]] = []
+    for _, m in chunks:
+        if m.first_sample_index == 0 or not runs:
+            runs.append([])
+        runs[-1].append(m)
+    for run in runs[1:]:  # the first one may have started mid-loop
+        start = time_to_ns(run[0].header.stamp)
+        assert t0 <= start < t0 + int(loop * 1e9)
+        assert [m.first_sample_index for m in run] == [i * 5120 for i in range(len(run))]
+        # never beyond the loop: a chunk goes out only once /clock has passed it
+        assert time_to_ns(run[-1].header.stamp) + CHUNK_NS <= t0 + int(loop * 1e9)
 
 
 def test_use_sim_time_with_rate_factor_is_rejected_with_its_reason():

@@ -7,7 +7,9 @@ sample 0 is the ``/clock`` time when the node starts, a chunk is published once
 stream runs in step with the clock: at half speed when ``/clock`` runs at half
 speed, not at all while it is paused. The node cannot run faster than the
 model: when ``/clock`` outpaces it, chunks come late (diagnostics' lateness, in
-simulated time) and nothing is skipped.
+simulated time) and nothing is skipped. When ``/clock`` jumps back (a looping
+bag replay, a restarted simulation), the run restarts at sample 0 from the new
+time, as after ``~/reset``.
 
 ``rate_factor`` != 1 makes the node its own clock (it publishes ``/clock``), so
 both together cannot work; :func:`check_sim_time` rejects that at start.
@@ -28,6 +30,14 @@ from .convert import time_to_ns
 
 class ClockWaitInterrupted(Exception):
     """SIGINT/SIGTERM while the node waited for its first ``/clock`` message."""
+
+
+class ClockJumpedBack(Exception):
+    """``/clock`` went back in time (to ``now_ns``) while the node waited for it."""
+
+    def __init__(self, now_ns: int) -> None:
+        super().__init__(f"/clock jumped back to {now_ns} ns")
+        self.now_ns = now_ns
 
 
 def check_sim_time(use_sim_time: bool, rate_factor: float) -> None:
@@ -53,6 +63,7 @@ class ExternalClock:
     def __init__(self, node: Node, stop: threading.Event) -> None:
         self._condition = threading.Condition()
         self._now_ns: int | None = None
+        self._jumped_back = False
         self._stop = stop
         # best effort matches any /clock publisher (rclpy's TimeSource subscribes so too)
         qos = QoSProfile(
@@ -61,8 +72,11 @@ class ExternalClock:
         self._subscription = node.create_subscription(Clock, "/clock", self._on_clock, qos)
 
     def _on_clock(self, msg: Clock) -> None:
+        now = time_to_ns(msg.clock)
         with self._condition:
-            self._now_ns = time_to_ns(msg.clock)
+            if self._now_ns is not None and now < self._now_ns:
+                self._jumped_back = True
+            self._now_ns = now
             self._condition.notify_all()
 
     def now_ns(self) -> int | None:
@@ -92,10 +106,14 @@ class ExternalClock:
     def wait_until(self, target_ns: int) -> int | None:
         """Block until ``/clock`` reaches ``target_ns``; how far past it it was then (ns).
 
-        None when the node stops first.
+        None when the node stops first; raises :class:`ClockJumpedBack` when
+        ``/clock`` went back in time since the last call.
         """
         with self._condition:
             while self._now_ns is None or self._now_ns < target_ns:
+                if self._jumped_back:
+                    self._jumped_back = False
+                    raise ClockJumpedBack(self._now_ns)
                 if self._stop.is_set():
                     return None
                 self._condition.wait(timeout=0.1)

@@ -80,7 +80,7 @@ from .parameters import (
 )
 from .qos import clock_qos, diagnostics_qos, latched_qos, stream_qos
 from .shutdown import stop_requested
-from .sim_clock import ClockWaitInterrupted, ExternalClock, check_sim_time
+from .sim_clock import ClockJumpedBack, ClockWaitInterrupted, ExternalClock, check_sim_time
 
 NODE_NAME = "gearbox_sim"
 DIAGNOSTICS_TYPE = "diagnostic_msgs/msg/DiagnosticArray"
@@ -286,16 +286,20 @@ class GearboxSimNode(Node):
 
     # ------------------------------------------------------------ services
 
-    def _reset_callback(self, request: Trigger.Request, response: Trigger.Response) -> Any:
+    def _restart(self, start_ns: int) -> str:
+        """Back to sample 0, stamped ``start_ns``; returns the fault label."""
         with self._lock:
             self._schedule.restart(time.monotonic_ns())
-            # stamps restart from now with sample 0 (the /clock's now with use_sim_time)
-            now = self._sim_clock.now_ns() if self._sim_clock is not None else None
-            self.session.start_ns = time.time_ns() if now is None else now
+            self.session.start_ns = start_ns
             self.session.reset()
             # the description (and the frames) carry the new start stamp
             self._outbox.extend(self.session.start_publications())
-            label = self.session.fault_label.label
+            return self.session.fault_label.label
+
+    def _reset_callback(self, request: Trigger.Request, response: Trigger.Response) -> Any:
+        # stamps restart from now with sample 0 (the /clock's now with use_sim_time)
+        now = self._sim_clock.now_ns() if self._sim_clock is not None else None
+        label = self._restart(time.time_ns() if now is None else now)
         self._sync_parameters()
         response.success = True
         response.message = f"reset to sample 0, fault: {label}"
@@ -517,7 +521,13 @@ class GearboxSimNode(Node):
             messages = [(pub, to_message(pub)) for pub in pubs]
             lateness = None
             if self._sim_clock is not None:  # due when /clock has passed its last sample
-                lag = self._sim_clock.wait_until(clock_ns)
+                try:
+                    lag = self._sim_clock.wait_until(clock_ns)
+                except ClockJumpedBack as jump:  # a looping replay: this chunk is void
+                    self.get_logger().warning(f"{jump}: restarting at sample 0 from there")
+                    self._restart(jump.now_ns)
+                    self._sync_guard.trigger()  # parameters mirror the reset
+                    continue
                 if lag is None:
                     break
                 lateness = lag / 1e9
