@@ -180,7 +180,8 @@ out = []
 for path in sorted(glob.glob(os.path.join(sys.argv[1], "windows", "*.nc"))):
     with xr.open_dataset(path) as w:
         for k in range(w.sizes["window"]):
-            row = {v: w[v].values[k].item() for v in w.data_vars if v != "signal"}
+            row = {v: w[v].values[k] for v in w.data_vars if v != "signal"}
+            row = {v: x.item() if hasattr(x, "item") else x for v, x in row.items()}
             if "signal" in w:
                 row["sensor1_x"] = w.signal.values[k, 0].tolist()
             else:
@@ -328,3 +329,29 @@ def test_export_rejects_bad_windows_with_one_line(sweep, tmp_path):
     assert result.stderr.strip().count("\n") == 0
     assert "--window = 5.0 s is out of range" in result.stderr
     assert not (tmp_path / "x").exists()
+
+
+@pytest.mark.parametrize("fmt", ["parquet", "netcdf"])
+def test_export_in_small_batches_gives_the_same_windows(sweep, tmp_path, monkeypatch, fmt):
+    """Samples are read and written a batch of windows at a time (memory ~ one batch):
+    with batches far smaller than a run, every window is still the bag's samples."""
+    import pyarrow.parquet as pq
+    import xarray as xr
+
+    from gearbox_sim_ros.dataset import export as export_module
+
+    monkeypatch.setattr(export_module, "BATCH_SAMPLES", 3000)  # ~9 batches per run
+    out = tmp_path / fmt
+    export_module.export(sweep, out, fmt=fmt, window_s=0.02, hop_s=0.015)
+    window, hop = round(0.02 * FS), round(0.015 * FS)
+    if fmt == "parquet":
+        rows = pq.read_table(out / "windows").to_pylist()
+    else:
+        rows = []
+        for path in sorted((out / "windows").glob("*.nc")):
+            with xr.open_dataset(path) as w:
+                for k in range(w.sizes["window"]):
+                    row = {v: w[v].values[k] for v in w.data_vars if v != "signal"}
+                    row["sensor1_x"] = w.signal.values[k, 0]
+                    rows.append(row)
+    _check_rows(rows, sweep, window, hop)

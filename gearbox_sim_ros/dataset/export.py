@@ -286,62 +286,97 @@ def _write_signals(run: Run, channels: Sequence[str], fmt: str, path: Path) -> N
             sig[:, a:b] = read_samples(run.index, channels, a, b)
 
 
-def _window_samples(run: Run, plan: RunWindows, window: int, channels: Sequence[str]) -> np.ndarray:
-    """(windows, channels, samples) float32, read in batches of about BATCH_SAMPLES."""
-    out = np.empty((len(plan.starts), len(channels), window), dtype=np.float32)
-    k = 0
+def _batches(plan: RunWindows, window: int) -> list[tuple[int, int]]:
+    """Ranges [k, last) of windows whose samples span about BATCH_SAMPLES (at least one)."""
+    batches, k = [], 0
     while k < len(plan.starts):
         a = int(plan.starts[k])
         last = int(np.searchsorted(plan.starts, a + max(BATCH_SAMPLES, window) - window, "right"))
         last = max(last, k + 1)
-        b = int(plan.starts[last - 1]) + window
-        data = read_samples(run.index, channels, a, b)
-        for j in range(k, last):
-            s = int(plan.starts[j]) - a
-            out[j] = data[:, s : s + window]
+        batches.append((k, last))
         k = last
+    return batches
+
+
+def _window_samples(
+    run: Run, plan: RunWindows, window: int, channels: Sequence[str], k: int, last: int
+) -> np.ndarray:
+    """(windows k..last-1, channels, samples) float32, read in one go."""
+    a = int(plan.starts[k])
+    data = read_samples(run.index, channels, a, int(plan.starts[last - 1]) + window)
+    out = np.empty((last - k, len(channels), window), dtype=np.float32)
+    for j in range(k, last):
+        s = int(plan.starts[j]) - a
+        out[j - k] = data[:, s : s + window]
     return out
+
+
+_ARROW_TYPES = {"string": "string", "int64": "int64", "float64": "float64"}
 
 
 def _write_windows(
     run: Run, plan: RunWindows, window: int, channels: Sequence[str], fmt: str, out: Path,
     pointer: str | None,
 ) -> None:  # fmt: skip
-    cols = _label_columns(run, plan, window)
+    """One file of a run's windows, written in batches (memory ~ one batch of samples)."""
+    cols = _label_columns(run, plan, window)  # a few hundred bytes per window
+    schema_cols = dict(LABEL_SCHEMA)
     if pointer is not None:
         cols["signal_file"] = np.array([pointer] * len(plan.starts), dtype=object)
         cols["signal_start"] = plan.starts.astype(np.int64)
-        samples = None
-    else:
-        samples = _window_samples(run, plan, window, channels)
+        schema_cols.update(POINTER_SCHEMA)
+    units = {k: v[1] for k, v in schema_cols.items() if v[1]}
+    units.update({c: _channel_unit(run.index, c) for c in channels})
+    batches = _batches(plan, window)
     if fmt == "parquet":
         import pyarrow as pa
         import pyarrow.parquet as pq
 
-        arrays = {k: pa.array(list(v) if v.dtype == object else v) for k, v in cols.items()}
-        if samples is not None:
-            for c, name in enumerate(channels):
-                flat = pa.array(samples[:, c, :].reshape(-1))
-                arrays[name] = pa.FixedSizeListArray.from_arrays(flat, window)
-        table = pa.table(arrays)
-        meta = {f"unit.{k}": v[1] for k, v in {**LABEL_SCHEMA, **POINTER_SCHEMA}.items() if v[1]}
-        meta.update({f"unit.{c}": _channel_unit(run.index, c) for c in channels})
-        table = table.replace_schema_metadata({k: str(v) for k, v in meta.items()})
-        pq.write_table(table, out / f"{run.case_id}.parquet", compression="zstd")
+        fields = [pa.field(k, getattr(pa, _ARROW_TYPES[v[0]])()) for k, v in schema_cols.items()]
+        if pointer is None:
+            fields += [pa.field(c, pa.list_(pa.float32(), window)) for c in channels]
+        schema = pa.schema(fields, metadata={f"unit.{k}": v for k, v in units.items()})
+        with pq.ParquetWriter(out / f"{run.case_id}.parquet", schema, compression="zstd") as w:
+            for k, last in batches or [(0, 0)]:
+                arrays = [pa.array(list(cols[f.name][k:last]) if cols[f.name].dtype == object
+                                   else cols[f.name][k:last], type=f.type)
+                          for f in fields[: len(schema_cols)]]  # fmt: skip
+                if pointer is None and last > k:
+                    samples = _window_samples(run, plan, window, channels, k, last)
+                    for c in range(len(channels)):
+                        flat = pa.array(samples[:, c, :].reshape(-1), type=pa.float32())
+                        arrays.append(pa.FixedSizeListArray.from_arrays(flat, window))
+                elif pointer is None:
+                    arrays += [pa.array([], type=pa.list_(pa.float32(), window))] * len(channels)
+                w.write_table(pa.Table.from_arrays(arrays, schema=schema))
         return
-    import xarray as xr
+    import h5netcdf
+    import h5py
 
-    data_vars: dict[str, Any] = {}
-    for name, values in cols.items():
-        unit = {**LABEL_SCHEMA, **POINTER_SCHEMA}[name][1]
-        data_vars[name] = ("window", values, {"units": unit} if unit else {})
-    coords: dict[str, Any] = {"channel": ("channel", list(channels))}
-    if samples is not None:
-        units = [_channel_unit(run.index, c) for c in channels]
-        data_vars["signal"] = (("window", "channel", "sample"), samples,
-                               {"channel_units": ",".join(units)})  # fmt: skip
-    ds = xr.Dataset(data_vars, coords=coords, attrs={"case_id": run.case_id, "split": run.split})
-    ds.to_netcdf(out / f"{run.case_id}.nc", engine="h5netcdf")
+    n = len(plan.starts)
+    with h5netcdf.File(out / f"{run.case_id}.nc", "w") as f:
+        f.dimensions = {"window": n, "channel": len(channels), "sample": window}
+        f.attrs["case_id"] = run.case_id
+        f.attrs["split"] = run.split
+        var = f.create_variable("channel", ("channel",), dtype=h5py.string_dtype())
+        var[:] = np.array(list(channels), dtype=object)
+        for name, values in cols.items():
+            if values.dtype == object:
+                var = f.create_variable(name, ("window",), dtype=h5py.string_dtype())
+                if n:
+                    var[:] = values
+            else:
+                var = f.create_variable(name, ("window",), data=values)
+            if name in units:
+                var.attrs["units"] = units[name]
+        if pointer is None:
+            sig = f.create_variable(
+                "signal", ("window", "channel", "sample"), dtype="f4",
+                chunks=(1, len(channels), window) if n else None,
+            )  # fmt: skip
+            sig.attrs["channel_units"] = ",".join(units[c] for c in channels)
+            for k, last in batches:
+                sig[k:last] = _window_samples(run, plan, window, channels, k, last)
 
 
 def _channel_unit(index: BagIndex, name: str) -> str:
