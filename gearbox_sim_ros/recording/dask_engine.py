@@ -115,17 +115,18 @@ class DaskEngine:
                 ): job  # fmt: skip
                 for job in jobs
             }
-            pending = set(futures)
-            while pending:
-                for future in [f for f in pending if f.done()]:
-                    pending.discard(future)
-                    entry = self._entry(future, futures[future])
+            while futures:
+                for future in [f for f in futures if f.done()]:
+                    entry = self._entry(future, futures.pop(future))
+                    # forget the result at once: a result still wanted when its worker
+                    # dies is computed again, i.e. a finished case would run twice
+                    future.release()
                     if entry is not None:
                         on_entry(entry)
                 if stop is not None and not interrupted and stop():
                     interrupted = True
                     stop_event.set()
-                if pending:
+                if futures:
                     time.sleep(0.05)
         finally:
             client.close()

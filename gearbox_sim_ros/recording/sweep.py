@@ -185,6 +185,11 @@ def worker_identity() -> str:
     return f"{socket.gethostname()}:{os.getpid()}"
 
 
+def _host_tag() -> str:
+    """The host name as one field of a staging directory name (no dots)."""
+    return socket.gethostname().replace(".", "-")
+
+
 def _fsync_tree(root: Path) -> None:
     """Flush every file and directory under ``root`` to disk before it is published."""
     for directory, _, files in os.walk(root):
@@ -203,8 +208,7 @@ def _fsync_tree(root: Path) -> None:
 
 def _remove_dead_attempts(scratch: Path) -> None:
     """Remove scratch attempts of this host whose process no longer exists (killed workers)."""
-    host = socket.gethostname()
-    for attempt in scratch.glob(f"*.{host}.*.*"):
+    for attempt in scratch.glob(f"*.{_host_tag()}.*.*"):
         try:
             pid = int(attempt.name.rsplit(".", 2)[-2])
             os.kill(pid, 0)
@@ -253,7 +257,7 @@ def run_case(job: dict[str, Any], stop: Callable[[], bool] | None = None) -> dic
     entry["worker"] = worker_identity()
     start = time.perf_counter()
     out = Path(job["out"])
-    attempt_name = f"{case.id}.{socket.gethostname()}.{os.getpid()}.{uuid.uuid4().hex[:8]}"
+    attempt_name = f"{case.id}.{_host_tag()}.{os.getpid()}.{uuid.uuid4().hex[:8]}"
     staging = out / STAGING_DIR / attempt_name
     scratch = job.get("scratch")
     if scratch:
