@@ -4,6 +4,7 @@ from the .msg files, nothing of this package's reading code)."""
 
 from __future__ import annotations
 
+import functools
 import gc
 import json
 import subprocess
@@ -55,8 +56,9 @@ def _typestore():
     return store
 
 
+@functools.cache
 def read_with_rosbags(bag: Path) -> dict:
-    """Samples and labels of a bag, assembled here from rosbags' messages."""
+    """Samples and labels of a bag, assembled here from rosbags' messages (read once)."""
     chunks: dict[str, list] = {"/gearbox/accel": [], "/gearbox/mesh": [], "/gearbox/tacho": []}
     states = {}
     with AnyReader([bag], default_typestore=_typestore()) as reader:
@@ -292,11 +294,13 @@ def test_export_parquet_windows_labels_splits_and_data_card(sweep, tmp_path):
 
 
 def test_export_netcdf_inline_and_pointer_readable_with_xarray_alone(sweep, tmp_path):
+    from gearbox_sim_ros.dataset.export import export
+
     window = round(0.1 * FS)
     for samples in ("inline", "pointer"):
         out = tmp_path / samples
-        _export(str(sweep), "--format", "netcdf", "--window", "0.1", "--hop", "0.1",
-                "--out", str(out), "--samples", samples)  # fmt: skip
+        # in-process (the command line is exercised by the Parquet test)
+        export(sweep, out, fmt="netcdf", window_s=0.1, hop_s=0.1, samples=samples)
         rows = _read_alone(NETCDF_READER, out)
         _check_rows(rows, sweep, window, window)
         assert (samples == "pointer") == (out / "signals").is_dir()
