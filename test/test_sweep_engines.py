@@ -86,6 +86,16 @@ def _file_state(out: Path, case_id: str) -> dict[str, tuple[int, int, str]]:
     }
 
 
+def _half_written(out: Path) -> set[str]:
+    """Case directories in the output that are not a closed bag (a file still staged)."""
+    found = set()
+    for case in CASES:
+        bag = out / case.id
+        if bag.is_dir() and (any(bag.glob(".part_*")) or not (bag / "metadata.yaml").is_file()):
+            found.add(case.id)
+    return found
+
+
 def test_worker_killed_mid_case_is_retried_and_finished_bags_untouched(local_sweep, tmp_path):
     from distributed import Client, LocalCluster
 
@@ -108,8 +118,10 @@ def test_worker_killed_mid_case_is_retried_and_finished_bags_untouched(local_swe
         finished_before: dict[str, dict] = {}
         deadline = time.monotonic() + 120
         # wait for one bag in the output and another one being written by a worker
+        half_written = set()  # case directories in the output that were not a closed bag
         while victim is None and runner.is_alive() and time.monotonic() < deadline:
             done = [c.id for c in CASES if (out / c.id / "metadata.yaml").is_file()]
+            half_written.update(_half_written(out))
             staging = out / STAGING_DIR
             attempts = list(staging.iterdir()) if done and staging.is_dir() else []
             for attempt in attempts:
@@ -121,10 +133,14 @@ def test_worker_killed_mid_case_is_retried_and_finished_bags_untouched(local_swe
                         victim = (case_id, int(pid))
                         break
             time.sleep(0.001)
+        while runner.is_alive() and time.monotonic() < deadline:
+            half_written.update(_half_written(out))
+            time.sleep(0.002)
         runner.join(timeout=180)
     assert victim is not None, "no case was caught mid-bag (the sweep finished first)"
     case_id, pid = victim
     assert pid in worker_pids  # a real worker process of the cluster was killed
+    assert not half_written  # a bag appeared in the output only whole
     result = results["result"]
     assert not result.failed and result.ran == len(CASES), result.failed
     entry = next(e for e in result.entries if e["case_id"] == case_id)
