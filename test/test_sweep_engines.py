@@ -180,3 +180,44 @@ def test_cm_benchmark_preset_cases():
     # --seeds overrides the preset's seeds
     args.seeds = [5, 6]
     assert {c.seed for c in cases_from_args(args)} == {5, 6}
+
+
+def test_dask_sweep_cli_stops_cleanly_on_sigint_and_resumes(tmp_path):
+    """As with the local pool: SIGINT closes the running cases' bags (interrupted),
+    cases not started stay pending, and the next run (local pool) completes the rest."""
+    import subprocess
+    import sys
+
+    from gearbox_sim_ros.recording.reading import read_messages
+
+    out = tmp_path / "ds"
+    argv = [sys.executable, "-m", "gearbox_sim_ros.cli", "sweep", "--out", str(out),
+            "--spall-width-mm", "0,20,40", "--workers", "2", "--no-progress"]  # fmt: skip
+    proc = subprocess.Popen(
+        [*argv, "--engine", "dask", "--duration", "600"], stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and not any(out.rglob("*.mcap")):
+        time.sleep(0.2)
+    time.sleep(1.0)
+    proc.send_signal(signal.SIGINT)
+    stdout, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    assert "(dask)" in stdout
+    index = json.loads((out / "index.json").read_text())["cases"]
+    statuses = [e["status"] for e in index]
+    assert "interrupted" in statuses and "complete" not in statuses
+    for e in index:
+        if e["status"] == "interrupted":  # closed properly: readable without recovery
+            chunks = [m for m in read_messages(out / e["path"]) if m.topic == "/gearbox/accel"]
+            assert len(chunks) * 0.1 == pytest.approx(e["duration_s"]) and chunks
+        else:
+            assert e["status"] == "pending" and not (out / e["path"]).exists()
+    assert not (out / STAGING_DIR).exists()
+    again = subprocess.run(
+        [*argv, "--duration", "0.2"], capture_output=True, text=True, timeout=180
+    )
+    assert again.returncode == 0, again.stderr
+    index = json.loads((out / "index.json").read_text())["cases"]
+    assert [e["status"] for e in index] == ["complete"] * 3
