@@ -183,7 +183,7 @@ def test_cm_benchmark_preset_cases():
 
 
 def test_dask_sweep_cli_stops_cleanly_on_sigint_and_resumes(tmp_path):
-    """As with the local pool: SIGINT closes the running cases' bags (interrupted),
+    """As with the local pool: Ctrl-C closes the running cases' bags (interrupted),
     cases not started stay pending, and the next run (local pool) completes the rest."""
     import subprocess
     import sys
@@ -195,13 +195,14 @@ def test_dask_sweep_cli_stops_cleanly_on_sigint_and_resumes(tmp_path):
             "--spall-width-mm", "0,20,40", "--workers", "2", "--no-progress"]  # fmt: skip
     proc = subprocess.Popen(
         [*argv, "--engine", "dask", "--duration", "600"], stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE, text=True,
+        stderr=subprocess.PIPE, text=True, start_new_session=True,
     )  # fmt: skip
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline and not any(out.rglob("*.mcap")):
         time.sleep(0.2)
     time.sleep(1.0)
-    proc.send_signal(signal.SIGINT)
+    # Ctrl-C in a terminal: SIGINT to the whole process group, the Dask workers included
+    os.killpg(proc.pid, signal.SIGINT)
     stdout, err = proc.communicate(timeout=120)
     assert proc.returncode == 130, err
     assert "(dask)" in stdout

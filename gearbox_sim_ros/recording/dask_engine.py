@@ -21,6 +21,8 @@ started return without writing anything.
 from __future__ import annotations
 
 import logging
+import signal
+import threading
 import time
 import uuid
 from collections.abc import Callable
@@ -30,6 +32,9 @@ from ..model.config import ConfigError
 from .sweep import run_case
 
 STOP_POLL_INTERVAL = 0.5  # s between two looks at the stop event from a running case
+#: s to wait, once stopped, for running cases to close their bags; then their
+#: workers are taken as gone (e.g. killed by the same Ctrl-C) and the cases stay pending
+STOP_GRACE = 60.0
 
 
 def _stop_checker(event_name: str) -> Callable[[], bool]:
@@ -87,11 +92,21 @@ class DaskEngine:
                     f"--scheduler = {self.scheduler!r}: cannot connect to a Dask scheduler "
                     f"there ({error})"
                 ) from None
-        # one thread per worker: the model holds the GIL while it integrates
-        cluster = LocalCluster(
-            n_workers=self.workers, threads_per_worker=1, processes=True,
-            host="127.0.0.1", dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR,
-        )  # fmt: skip
+        # Ctrl-C in a terminal reaches the whole process group: worker processes
+        # started while SIGINT is ignored keep ignoring it (Python installs its
+        # KeyboardInterrupt handler only where SIGINT is at its default), so the
+        # sweep's stop event, not an exception mid-record, ends their cases.
+        main = threading.current_thread() is threading.main_thread()
+        previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
+        try:
+            # one thread per worker: the model holds the GIL while it integrates
+            cluster = LocalCluster(
+                n_workers=self.workers, threads_per_worker=1, processes=True,
+                host="127.0.0.1", dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR,
+            )  # fmt: skip
+        finally:
+            if main:
+                signal.signal(signal.SIGINT, previous)
         return Client(cluster), cluster
 
     def run(
@@ -104,6 +119,7 @@ class DaskEngine:
 
         client, cluster = self._client()
         interrupted = False
+        stopped_at = 0.0
         try:
             token = uuid.uuid4().hex[:12]
             event_name = f"gearbox-sweep-stop-{token}"
@@ -125,7 +141,11 @@ class DaskEngine:
                         on_entry(entry)
                 if stop is not None and not interrupted and stop():
                     interrupted = True
+                    stopped_at = time.monotonic()
                     stop_event.set()
+                if interrupted and time.monotonic() - stopped_at > STOP_GRACE:
+                    client.cancel(list(futures))
+                    break
                 if futures:
                     time.sleep(0.05)
         finally:
