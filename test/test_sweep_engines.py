@@ -86,6 +86,16 @@ def _file_state(out: Path, case_id: str) -> dict[str, tuple[int, int, str]]:
     }
 
 
+def _half_written(out: Path) -> set[str]:
+    """Case directories in the output that are not a closed bag (a file still staged)."""
+    found = set()
+    for case in CASES:
+        bag = out / case.id
+        if bag.is_dir() and (any(bag.glob(".part_*")) or not (bag / "metadata.yaml").is_file()):
+            found.add(case.id)
+    return found
+
+
 def test_worker_killed_mid_case_is_retried_and_finished_bags_untouched(local_sweep, tmp_path):
     from distributed import Client, LocalCluster
 
@@ -108,8 +118,10 @@ def test_worker_killed_mid_case_is_retried_and_finished_bags_untouched(local_swe
         finished_before: dict[str, dict] = {}
         deadline = time.monotonic() + 120
         # wait for one bag in the output and another one being written by a worker
+        half_written = set()  # case directories in the output that were not a closed bag
         while victim is None and runner.is_alive() and time.monotonic() < deadline:
             done = [c.id for c in CASES if (out / c.id / "metadata.yaml").is_file()]
+            half_written.update(_half_written(out))
             staging = out / STAGING_DIR
             attempts = list(staging.iterdir()) if done and staging.is_dir() else []
             for attempt in attempts:
@@ -121,10 +133,14 @@ def test_worker_killed_mid_case_is_retried_and_finished_bags_untouched(local_swe
                         victim = (case_id, int(pid))
                         break
             time.sleep(0.001)
+        while runner.is_alive() and time.monotonic() < deadline:
+            half_written.update(_half_written(out))
+            time.sleep(0.002)
         runner.join(timeout=180)
     assert victim is not None, "no case was caught mid-bag (the sweep finished first)"
     case_id, pid = victim
     assert pid in worker_pids  # a real worker process of the cluster was killed
+    assert not half_written  # a bag appeared in the output only whole
     result = results["result"]
     assert not result.failed and result.ran == len(CASES), result.failed
     entry = next(e for e in result.entries if e["case_id"] == case_id)
@@ -164,3 +180,45 @@ def test_cm_benchmark_preset_cases():
     # --seeds overrides the preset's seeds
     args.seeds = [5, 6]
     assert {c.seed for c in cases_from_args(args)} == {5, 6}
+
+
+def test_dask_sweep_cli_stops_cleanly_on_sigint_and_resumes(tmp_path):
+    """As with the local pool: Ctrl-C closes the running cases' bags (interrupted),
+    cases not started stay pending, and the next run (local pool) completes the rest."""
+    import subprocess
+    import sys
+
+    from gearbox_sim_ros.recording.reading import read_messages
+
+    out = tmp_path / "ds"
+    argv = [sys.executable, "-m", "gearbox_sim_ros.cli", "sweep", "--out", str(out),
+            "--spall-width-mm", "0,20,40", "--workers", "2", "--no-progress"]  # fmt: skip
+    proc = subprocess.Popen(
+        [*argv, "--engine", "dask", "--duration", "600"], stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE, text=True, start_new_session=True,
+    )  # fmt: skip
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and not any(out.rglob("*.mcap")):
+        time.sleep(0.2)
+    time.sleep(1.0)
+    # Ctrl-C in a terminal: SIGINT to the whole process group, the Dask workers included
+    os.killpg(proc.pid, signal.SIGINT)
+    stdout, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    assert "(dask)" in stdout
+    index = json.loads((out / "index.json").read_text())["cases"]
+    statuses = [e["status"] for e in index]
+    assert "interrupted" in statuses and "complete" not in statuses
+    for e in index:
+        if e["status"] == "interrupted":  # closed properly: readable without recovery
+            chunks = [m for m in read_messages(out / e["path"]) if m.topic == "/gearbox/accel"]
+            assert len(chunks) * 0.1 == pytest.approx(e["duration_s"]) and chunks
+        else:
+            assert e["status"] == "pending" and not (out / e["path"]).exists()
+    assert not (out / STAGING_DIR).exists()
+    again = subprocess.run(
+        [*argv, "--duration", "0.2"], capture_output=True, text=True, timeout=180
+    )
+    assert again.returncode == 0, again.stderr
+    index = json.loads((out / "index.json").read_text())["cases"]
+    assert [e["status"] for e in index] == ["complete"] * 3
