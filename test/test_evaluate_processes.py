@@ -4,7 +4,7 @@ Each test runs the real command line (which starts ``gearbox_sim_node`` and the
 detector command per run on this test run's ROS_DOMAIN_ID) and reads the
 scorecard JSON back. The detectors are the package's monitor node and the
 small rclpy dummies in test/detectors/dummy_detector.py, all on simulated
-time, so the runs go at 4x real time.
+time, so the runs go faster than real time (2x for the monitor, 4x for the dummies).
 """
 
 from __future__ import annotations
@@ -67,10 +67,11 @@ def by_run(report: dict) -> dict[str, dict]:
 
 @pytest.mark.timeout(400)
 def test_monitor_node_catches_the_strong_faults_of_smoke(tmp_path):
-    report = evaluate(tmp_path, MONITOR, "/gearbox/indicators", preset="smoke")
+    # 2x rather than 4x: the monitor's analysis must keep up on a loaded 2-core machine
+    report = evaluate(tmp_path, MONITOR, "/gearbox/indicators", None, "smoke", "--speed", "2")
     facts, grades = report["facts"], report["grades"]
     assert facts["alarm_type"] == "gearbox_sim_msgs/msg/ConditionIndicators"
-    assert facts["detector_use_sim_time"] is True and facts["rate_factor"] == 4.0
+    assert facts["detector_use_sim_time"] is True and facts["rate_factor"] == 2.0
     assert facts["speed_mode"].startswith("faster than real time")
     assert facts["timing"] == "stamp"
     runs = by_run(report)
@@ -192,8 +193,10 @@ def test_same_seed_gives_the_same_signal_and_the_same_grades(tmp_path):
                        "run_in_s": 4.0, "after_s": 2.0}],
     }  # fmt: skip
     monitor = MONITOR + " -p baseline_windows:=3"
-    first = evaluate(tmp_path, monitor, "/gearbox/indicators", suite, out="first")
-    second = evaluate(tmp_path, monitor, "/gearbox/indicators", suite, out="second")
+    first = evaluate(tmp_path, monitor, "/gearbox/indicators", suite, None, "--speed", "2",
+                     out="first")
+    second = evaluate(tmp_path, monitor, "/gearbox/indicators", suite, None, "--speed", "2",
+                      out="second")
     assert first["grades"]["scenarios"] == second["grades"]["scenarios"]
     assert first["grades"]["summary"] == second["grades"]["summary"]
     hashes = [{r["run_id"]: r["signal_sha256"] for r in rep["runs"]} for rep in (first, second)]

@@ -44,7 +44,7 @@ from typing import Any
 import rclpy
 import yaml
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from gearbox_sim_msgs.msg import ConditionIndicators, FaultState, SignalChunk
+from gearbox_sim_msgs.msg import ConditionIndicators, FaultState, GearboxDescription, SignalChunk
 from rcl_interfaces.msg import ParameterType
 from rcl_interfaces.srv import GetParameters
 from rclpy.executors import SingleThreadedExecutor
@@ -64,7 +64,8 @@ from .grading import AlarmTimeline
 from .suite import RunSpec, Suite
 
 SIM_TOPICS = (TOPIC_ACCEL, TOPIC_MESH, TOPIC_TACHO, TOPIC_FAULT, TOPIC_DESCRIPTION)
-SIM_STATUS_PREFIX = "gearbox_sim:"  # the simulator's own diagnostics, never the detector's
+SIM_STATUS_PREFIX = "gearbox_sim:"
+DISCOVERY_SETTLE_S = 2.0  # s for the other side of a match (measured: > 1 s at load 13)
 
 
 class EvaluationError(RuntimeError):
@@ -217,23 +218,30 @@ class Harness:
         self._alarm_sub = None
         self._subscribers: int | None = None  # gearbox/accel subscribers with the detector up
         self._sim_subs: list[Any] = []
+        # chunks first: an alarm arriving with its chunk is taken after the chunk
+        self.node.create_subscription(SignalChunk, "/" + TOPIC_ACCEL, self._on_chunk,
+                                      stream_qos(0.1, 5.0))  # fmt: skip
+        fault_qos = latched_qos()
+        fault_qos.depth = 50
+        self.node.create_subscription(FaultState, "/" + TOPIC_FAULT, self._on_fault, fault_qos)
         if self.alarm_topic != "/diagnostics":
             self.node.create_subscription(DiagnosticArray, "/diagnostics", self._on_sim_diag,
                                           diagnostics_qos())  # fmt: skip
 
     def _subscribe_sim(self) -> None:
-        """Subscribe to the simulator's chunks and fault states (for one run).
+        """Subscribe to the simulator's description, the gate of one run.
 
-        Done once the detector is up: the node waits for these subscriptions too
-        before sample 0, so it cannot start before the detector.
+        Done once the detector is up: the node waits for this subscription too
+        before sample 0, so it cannot start before the detector. (The chunk and
+        fault-state subscriptions stay: made before the alarm subscription, the
+        executor takes a chunk before an alarm that is ready with it.)
         """
-        fault_qos = latched_qos()
-        fault_qos.depth = 50
+        # our reader has matched the detector's writer; its writer may not have matched our
+        # reader yet (discovery is two-sided), and alarms it sends before that are lost
+        self.spin(DISCOVERY_SETTLE_S)
         self._sim_subs = [
-            self.node.create_subscription(SignalChunk, "/" + TOPIC_ACCEL, self._on_chunk,
-                                          stream_qos(0.1, 5.0)),
-            self.node.create_subscription(FaultState, "/" + TOPIC_FAULT, self._on_fault,
-                                          fault_qos),
+            self.node.create_subscription(GearboxDescription, "/" + TOPIC_DESCRIPTION,
+                                          lambda msg: None, latched_qos()),
         ]  # fmt: skip
 
     def _unsubscribe_sim(self) -> None:

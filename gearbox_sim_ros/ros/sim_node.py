@@ -177,7 +177,7 @@ class GearboxSimNode(Node):
         while sum(p.get_subscription_count() for p in pubs) < wanted and time.monotonic() < give_up:
             time.sleep(0.02)  # discovery runs in the middleware's threads
         if wanted:
-            time.sleep(1.0)  # matched here is not yet matched there: let the readers match us
+            time.sleep(2.0)  # matched here is not yet matched there: let the readers match us
         # Sample 0 is acquired "now": as late as possible, so the first chunk is not due
         # before the node can publish it (nothing above may need the session).
         self._schedule.restart(time.monotonic_ns())
