@@ -55,4 +55,4 @@ def test_gearbox_evaluate_helper_returns_the_grades(gearbox_evaluate):
     grades = gearbox_evaluate(f"{DUMMY} onset --delay 0.5 --ros-args -p use_sim_time:=true",
                               "/detector/alarm", suite)  # fmt: skip
     assert grades.summary["detection_rate"] == 1.0
-    assert 0.5 - 1e-9 <= grades.summary["median_delay_s"] <= 0.6 + 1e-9
+    assert abs(grades.summary["median_delay_s"] - 0.5) <= 0.1 + 1e-9  # within one chunk

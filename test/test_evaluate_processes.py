@@ -142,7 +142,8 @@ def test_alarm_at_onset_plus_one_second_gets_one_second_delay(tmp_path):
     g = by_run(report)["spall-severe-s1"]
     assert report["facts"]["timing"] == "arrival"
     assert g["outcome"] == "detected" and g["false_alarms"] == 0
-    assert 1.0 - 1e-9 <= g["delay_s"] <= 1.0 + CHUNK + 1e-9  # within one chunk
+    # arrival timing: the harness's newest chunk may be one ahead of or behind the detector's
+    assert abs(g["delay_s"] - 1.0) <= CHUNK + 1e-9  # within one chunk
 
 
 @pytest.mark.timeout(300)
@@ -164,7 +165,7 @@ def test_attaches_to_a_detector_that_is_already_running(tmp_path):
     assert report["facts"]["detector"] == "(attached to a running detector)"
     assert report["facts"]["detector_node"] == "/dummy_onset_detector"
     g = by_run(report)["spall-severe-s1"]
-    assert g["outcome"] == "detected" and 0.5 - 1e-9 <= g["delay_s"] <= 0.5 + CHUNK + 1e-9
+    assert g["outcome"] == "detected" and abs(g["delay_s"] - 0.5) <= CHUNK + 1e-9
 
 
 @pytest.mark.timeout(300)
@@ -177,7 +178,7 @@ def test_scalar_score_gets_a_roc_and_graded_at_a_threshold(tmp_path):
     assert report["roc"]["auc"] == 1.0
     g = by_run(report)["spall-severe-s1"]
     assert report["grades"]["threshold"] == 1.0
-    assert 1.0 - 1e-9 <= g["delay_s"] <= 1.0 + CHUNK + 1e-9
+    assert abs(g["delay_s"] - 1.0) <= CHUNK + 1e-9
     sweep = report["threshold_sweep"]
     assert sweep and all(row["false_alarms_per_hour_before_onset"] == 0 for row in sweep
                          if row["threshold"] > 0)  # fmt: skip

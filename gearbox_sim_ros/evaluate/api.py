@@ -25,7 +25,7 @@ from .suite import Suite
 TIMING_TEXT = {
     "stamp": "the message's header stamp: the end of the window it judged",
     "arrival": "the end of the newest chunk the harness had when the message arrived, "
-    "to one chunk",
+    "to within one chunk either way",
 }
 
 

@@ -14,8 +14,9 @@ Time of an alarm message, in simulated seconds since sample 0:
 * ``arrival`` (every other type): the end of the newest accelerometer chunk
   the harness had received when the message arrived, i.e. the signal the
   detector could have seen. The harness subscribes to the chunks before the
-  alarm topic, so a chunk and an alarm that arrive together are taken in
-  that order; the resolution is one chunk.
+  alarm topic, so a chunk and an alarm that are ready together are taken in
+  that order, but a chunk may also reach the harness after an alarm the
+  detector based on it: the time is right to within one chunk either way.
 
 Speed: a detector whose ``use_sim_time`` parameter is true follows
 ``/clock``, so the node runs at ``speed`` times real time (its
