@@ -14,7 +14,6 @@ from scipy import signal
 
 from gearbox_sim_ros.analysis import amplitude_at, amplitude_spectrum, envelope_spectrum
 from gearbox_sim_ros.model import GearboxConfig, GearboxSimulator, SpallFault
-from gearbox_sim_ros.model import dynamics as dyn
 from gearbox_sim_ros.model.config import SignalConfig
 from gearbox_sim_ros.model.simulator import FIR_STOPBAND_DB, design_decimation_filter
 
@@ -56,15 +55,16 @@ def test_bearings_carry_the_mesh_force_plus_the_weights(healthy_run):
     g = 9.81
     alpha = cfg.gears.pressure_angle
     loads = sim.ball_loads(chunk)  # (n, 2, balls)
+    cages = sim.cage_angles(chunk)  # (n, 2)
     offsets = 2 * np.pi * np.arange(cfg.bearing.balls) / cfg.bearing.balls
     f_mesh = chunk.mesh_force.mean()
-    for b, (phase, carried_mass, sign) in enumerate(
+    for b, (carried_mass, sign) in enumerate(
         (
-            (dyn.PH_CAGE1, cfg.gears.pinion.mass + cfg.support.inner_race_mass, 1.0),
-            (dyn.PH_CAGE2, cfg.gears.gear.mass + cfg.support.inner_race_mass, -1.0),
+            (cfg.gears.pinion.mass + cfg.support.inner_race_mass, 1.0),
+            (cfg.gears.gear.mass + cfg.support.inner_race_mass, -1.0),
         )
     ):
-        angle = chunk.phases[:, phase, None] + offsets
+        angle = cages[:, b, None] + offsets
         # force of the balls on the housing (the race pushes along +direction)
         fx = (loads[:, b] * np.cos(angle)).sum(axis=1).mean()
         fy = (loads[:, b] * np.sin(angle)).sum(axis=1).mean()
@@ -213,7 +213,12 @@ def test_samples_do_not_depend_on_the_compile_cache(tmp_path):
         "np.save(sys.argv[1], GearboxSimulator(c, warmup=0.02).advance(2048).accel)\n"
     )
     out = tmp_path / "fresh.npy"
-    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
+    # both caches empty: numba's, and the directory the kernel source is generated into
+    env = {
+        **os.environ,
+        "NUMBA_CACHE_DIR": str(tmp_path / "cache"),
+        "GEARBOX_SIM_CACHE_DIR": str(tmp_path / "kernels"),
+    }
     subprocess.run([sys.executable, "-c", script, str(out)], env=env, check=True, timeout=300)
     config = GearboxConfig().with_spall(**PAPER_SPALL)
     here = GearboxSimulator(config, warmup=0.02).advance(2048).accel

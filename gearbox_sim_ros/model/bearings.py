@@ -1,16 +1,17 @@
-"""Ball loads of the deep-groove ball bearings, recomputed from recorded states.
+"""Ball loads of the ball bearings, recomputed from recorded states.
 
-The integrator (:mod:`.dynamics`) keeps only the states; this module applies
-its ball law to states recorded with ``GearboxSimulator.advance(...,
-record_states=True)`` (physics.md section 5)::
+The integrator keeps only the states; this module applies the bearing's own
+law (:mod:`.elements.ball_bearing`, the very function the kernel inlines) to
+states recorded with ``GearboxSimulator.advance(..., record_states=True)``
+(physics.md section 5)::
 
     phi_i   = 2 pi i / N_b + phi_cage                  i = 0 .. N_b - 1
     delta_i = (x_s - x_h) cos(phi_i) + (y_s - y_h) sin(phi_i) - c_r
     F_i     = K_b delta_i^1.5 (+ c_b d(delta_i)/dt, never negative)   if delta_i > 0
 
 with ``x_s, y_s`` the inner race and ``x_h, y_h`` the housing of the bearing
-and ``phi_cage`` the nominal cage angle the integrator carries (recorded with
-the states as ``SimulationChunk.phases``).
+and ``phi_cage`` its nominal cage angle (recorded with the states as
+``SimulationChunk.phases``; ``GearboxSimulator.cage_angles`` picks the columns).
 """
 
 from __future__ import annotations
@@ -18,13 +19,23 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import dynamics as dyn
-from .config import BearingConfig
+from .bodies import DofLayout
+from .elements.ball_bearing import BallBearing
 
 FloatArray = NDArray[np.float64]
 
-#: bearing number -> (inner race x, housing x, phase column); y follows x
-BEARING_NODES = {1: (6, 8, dyn.PH_CAGE1), 2: (12, 14, dyn.PH_CAGE2)}
+
+def relative_motion(states: ArrayLike, layout: DofLayout, bearing: BallBearing) -> FloatArray:
+    """Inner minus outer race: ``(n, 4)`` columns dx, dy (m), dvx, dvy (m/s)."""
+    y = np.atleast_2d(np.asarray(states, dtype=float))
+    n = layout.n_dof
+    columns = []
+    for offset in (0, n):
+        for q in ("x", "y"):
+            inner = layout.index(bearing.inner, q) + offset
+            outer = layout.index(bearing.outer, q) + offset
+            columns.append(y[:, inner] - y[:, outer])
+    return np.stack(columns, axis=1)
 
 
 def ball_angles(cage_angle: ArrayLike, balls: int) -> FloatArray:
@@ -34,51 +45,36 @@ def ball_angles(cage_angle: ArrayLike, balls: int) -> FloatArray:
 
 
 def ball_deflections(
-    states: ArrayLike, bearing: BearingConfig, cage_angle: ArrayLike, which: int = 1
+    states: ArrayLike, layout: DofLayout, bearing: BallBearing, cage_angle: ArrayLike
 ) -> tuple[FloatArray, FloatArray]:
     """Contact deflection (m) and its rate (m/s) of each ball, both ``(n, balls)``.
 
     ``delta_i`` is negative where the ball is off its races (clearance already
     subtracted); the rate is taken at a fixed cage angle, as the integrator does.
     """
-    y = np.atleast_2d(np.asarray(states, dtype=float))
-    race, housing, _ = BEARING_NODES[which]
+    rel = relative_motion(states, layout, bearing)
     phi = ball_angles(cage_angle, bearing.balls)
     c, s = np.cos(phi), np.sin(phi)
-    n = dyn.N_DOF
-    dx = (y[:, race] - y[:, housing])[:, None]
-    dy = (y[:, race + 1] - y[:, housing + 1])[:, None]
-    dvx = (y[:, n + race] - y[:, n + housing])[:, None]
-    dvy = (y[:, n + race + 1] - y[:, n + housing + 1])[:, None]
-    return dx * c + dy * s - bearing.radial_clearance, dvx * c + dvy * s
+    delta = rel[:, 0:1] * c + rel[:, 1:2] * s - bearing.clearance
+    return delta, rel[:, 2:3] * c + rel[:, 3:4] * s
 
 
 def ball_loads(
     states: ArrayLike,
-    bearing: BearingConfig,
+    layout: DofLayout,
+    bearing: BallBearing,
     cage_angle: ArrayLike,
-    which: int = 1,
     include_damping: bool = True,
 ) -> FloatArray:
-    """Contact force of each ball (N, >= 0), shape ``(n, balls)``.
+    """Contact force of each ball (N, >= 0), shape ``(n, balls)``, by the integrator's law.
 
-    Parameters
-    ----------
-    states : (n, 36) recorded states (positions, then velocities; SI units).
-    bearing : ball count, K_b (N/m^1.5), clearance c_r (m), damping c_b (N s/m).
-    cage_angle : (n,) cage angle of each row (rad).
-    which : 1 for the pinion-shaft bearing, 2 for the gear-shaft bearing.
-    include_damping : ``True``: the force the integrator applies (Hertz plus
-        contact damping, clipped at 0); ``False``: the Hertzian load
-        ``K_b delta^1.5`` alone, which is what the paper plots.
+    ``include_damping``: ``True``, the force the integrator applies (Hertz plus
+    contact damping, clipped at 0); ``False``, the Hertzian load
+    ``K_b delta^1.5`` alone, which is what the paper plots.
     """
-    delta, rate = ball_deflections(states, bearing, cage_angle, which)
-    touching = delta > 0.0
-    d = np.where(touching, delta, 0.0)
-    force = bearing.contact_stiffness * d * np.sqrt(d)
-    if include_damping:
-        force = np.maximum(force + np.where(touching, bearing.contact_damping * rate, 0.0), 0.0)
-    return force
+    relative = relative_motion(states, layout, bearing)
+    cage = np.broadcast_to(np.asarray(cage_angle, dtype=float), (relative.shape[0],))
+    return bearing.loads(relative, cage, include_damping)
 
 
 def resultant(loads: ArrayLike, cage_angle: ArrayLike) -> FloatArray:

@@ -198,9 +198,19 @@ class SignalConfig:
 
 @dataclass(frozen=True)
 class GearboxConfig:
-    """Everything the model needs; the default is the paper's gearbox."""
+    """Everything the model needs; the default is the paper's gearbox.
+
+    ``gears`` is the studied pair (its mesh is published, it carries the spall
+    and its pinion's shaft the crack). ``upstream_stages`` are the gear pairs
+    between the motor and the studied pair, motor side first (empty: the
+    paper's single-stage gearbox; one: the paper's test rig, Table IV). Every
+    shaft has the same ``shaft``, ``bearing`` and ``support``;
+    ``operating.speed_rpm`` is the motor (first shaft) speed and
+    ``operating.load_torque`` the motor torque.
+    """
 
     gears: GearPairConfig = GearPairConfig()
+    upstream_stages: tuple[GearPairConfig, ...] = ()
     material: MaterialConfig = MaterialConfig()
     shaft: ShaftConfig = ShaftConfig()
     bearing: BearingConfig = BearingConfig()
@@ -231,7 +241,9 @@ class GearboxConfig:
         return self.replace(fault=fault)
 
     def to_dict(self) -> dict[str, Any]:
-        return dataclasses.asdict(self)
+        data = dataclasses.asdict(self)
+        data["upstream_stages"] = list(data["upstream_stages"])  # YAML-safe
+        return data
 
     def to_yaml(self) -> str:
         return yaml.safe_dump(self.to_dict(), sort_keys=False)
@@ -259,6 +271,11 @@ def _check_fields(obj: Any, prefix: str) -> None:
         path = f"{prefix}{f.name}"
         if dataclasses.is_dataclass(value):
             _check_fields(value, path + ".")
+        elif isinstance(value, tuple):
+            for i, item in enumerate(value):
+                if not isinstance(item, GearPairConfig):
+                    raise ConfigError(f"{path}[{i}] = {item!r} must be a gear pair")
+                _check_fields(item, f"{path}[{i}].")
         elif "limit" in f.metadata:
             _check_scalar(path, value, f.metadata["limit"])
 
@@ -286,13 +303,17 @@ def validate(config: GearboxConfig) -> None:
             f"fault.spall.position = {sp.position!r} is out of range: allowed {-hf:g} <= value "
             f"<= {ha:g} m (from the root to the tip circle, relative to the pitch circle)"
         )
-    for name, gear in (("pinion", g.pinion), ("gear", g.gear)):
-        root = 0.5 * gear.teeth * g.module - hf
-        if gear.bore_radius >= root:
-            raise ConfigError(
-                f"gears.{name}.bore_radius = {gear.bore_radius!r} is out of range: allowed "
-                f"0.001 <= value < {root:g} m (the root radius)"
-            )
+    pairs = [("gears", g)] + [(f"upstream_stages[{i}]", s)
+                              for i, s in enumerate(config.upstream_stages)]  # fmt: skip
+    for prefix, pair in pairs:
+        dedendum = pair.dedendum_coefficient * pair.module
+        for name, gear in (("pinion", pair.pinion), ("gear", pair.gear)):
+            root = 0.5 * gear.teeth * pair.module - dedendum
+            if gear.bore_radius >= root:
+                raise ConfigError(
+                    f"{prefix}.{name}.bore_radius = {gear.bore_radius!r} is out of range: "
+                    f"allowed 0.001 <= value < {root:g} m (the root radius)"
+                )
     br = config.bearing
     if br.ball_diameter >= br.pitch_diameter:
         raise ConfigError(
@@ -331,6 +352,13 @@ def _build(default: Any, data: Mapping[str, Any], prefix: str) -> Any:
         current = getattr(default, name)
         if dataclasses.is_dataclass(current):
             kwargs[name] = _build(current, value, f"{prefix}{name}.")
+        elif name == "upstream_stages":
+            if not isinstance(value, list | tuple):
+                raise ConfigError(f"{prefix}{name} must be a list of gear pairs, got {value!r}")
+            kwargs[name] = tuple(
+                _build(GearPairConfig(), item, f"{prefix}{name}[{i}].")
+                for i, item in enumerate(value)
+            )
         elif "limit" in f.metadata:
             limit = f.metadata["limit"]
             value = _yaml_number(value)

@@ -132,7 +132,12 @@ class CrackStiffness:
     initial_angle: float
 
     @classmethod
-    def from_config(cls, config: GearboxConfig, base_radius_pinion: float) -> CrackStiffness:
+    def from_config(
+        cls, config: GearboxConfig, base_radius_pinion: float, pinion_torque: float | None = None
+    ) -> CrackStiffness:
+        """``pinion_torque`` (N m): the torque on the cracked shaft's pinion, by
+        default ``config.operating.load_torque`` (the paper's single stage)."""
+        torque = config.operating.load_torque if pinion_torque is None else pinion_torque
         k_s = shaft_bending_stiffness(
             config.material.youngs_modulus, config.shaft.diameter, config.shaft.span
         )
@@ -142,7 +147,7 @@ class CrackStiffness:
         section = CrackedSection.from_crack_angle(math.radians(crack.angle_deg))
         force = (
             config.gears.pinion.mass * 9.81 * math.sin(config.gears.pressure_angle)
-            + config.operating.load_torque / base_radius_pinion
+            + torque / base_radius_pinion
         )
         whirl = force / (section.ratio_across * k_s) - force / k_s
         return cls(

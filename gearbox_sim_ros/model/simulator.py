@@ -23,27 +23,29 @@ anti-alias filter of a real acquisition system.
 
 from __future__ import annotations
 
+import copy
 import dataclasses
-import math
+import json
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 from scipy import optimize, signal
 
-from . import bearings
-from . import dynamics as dyn
+from . import bearings, drivetrain
+from .assemble import Kernel, kernel_for
 from .config import ConfigError, CrackFault, GearboxConfig, OperatingPoint, SpallFault, validate
+from .description import ModelDescription
+from .drivetrain import ACCEL_CHANNELS, SPEED_TIME_CONSTANT
+from .elements import BallBearing, GearMesh
 from .geometry import GearPairGeometry, characteristic_frequencies
-from .shaft import CrackStiffness
-from .stiffness import MeshStiffness
+from .stiffness import StiffnessTable
 
-ACCEL_CHANNELS = ("sensor1_x", "sensor1_y", "sensor2_x", "sensor2_y")
+__all__ = ["ACCEL_CHANNELS", "SPEED_TIME_CONSTANT", "GearboxSimulator", "SimulatorState"]
+
 MESH_CHANNELS = ("mesh_force", "mesh_stiffness", "transmission_error")
 MESH_UNITS = ("N", "N/m", "m")
 FIR_STOPBAND_DB = 80.0
-#: motor speed-torque slope: brings the rigid-body rotation to rest in about
-#: this time constant (s); any stiff speed-controlled drive would do
-SPEED_TIME_CONSTANT = 0.05
 
 
 @dataclass(frozen=True)
@@ -58,8 +60,8 @@ class SimulationChunk:
     transmission_error: np.ndarray  # (n,) m
     pinion_angle: np.ndarray  # (n,) rad, in [0, 2 pi)
     tacho: np.ndarray  # (n,) 1.0 at the first sample of each pinion revolution
-    states: np.ndarray | None = None  # (n, 36) positions then velocities (unfiltered)
-    phases: np.ndarray | None = None  # (n, 3) nominal pinion and cage angles with states (rad)
+    states: np.ndarray | None = None  # (n, 2 n_dof) positions then velocities (unfiltered)
+    phases: np.ndarray | None = None  # (n, n_phases) nominal shaft and cage angles (rad)
 
     @property
     def n_samples(self) -> int:
@@ -100,13 +102,53 @@ def design_decimation_filter(steps_per_sample: int) -> np.ndarray:
     return signal.firwin(n_taps, 0.5 / nyquist_internal, window=("kaiser", beta))
 
 
-def _cage_offsets(balls: int) -> tuple[np.ndarray, np.ndarray]:
-    angles = 2.0 * np.pi * np.arange(balls) / balls
-    return np.cos(angles), np.sin(angles)
+@dataclass
+class SimulatorState:
+    """Everything a simulator carries from one sample to the next (scipy's ``zi``/``zf``).
+
+    Take it with ``sim.state`` (a copy), put it back with ``sim.state = s``; a
+    restored simulator continues exactly, bit for bit, as the one it was
+    taken from (with the same configuration). Run the same state with and
+    without a fault to see what the fault alone does (:func:`fault_response`).
+    """
+
+    y: np.ndarray  # positions, then velocities, in the description's state order
+    phases: np.ndarray  # nominal phases (rad), wrapped to [0, 2 pi)
+    history: np.ndarray  # anti-alias filter ring (2 taps, raw channels)
+    history_pos: int
+    sample_index: int
+    tacho_previous_angle: float
+    rng: dict  # numpy bit-generator state of the measurement noise
+    topology: str  # the kernel topology it belongs to
+
+    def copy(self) -> SimulatorState:
+        return SimulatorState(
+            self.y.copy(), self.phases.copy(), self.history.copy(), self.history_pos,
+            self.sample_index, self.tacho_previous_angle, copy.deepcopy(self.rng), self.topology,
+        )  # fmt: skip
+
+    def save(self, path: str | Path) -> None:
+        """Write to an ``.npz`` file (exact: float64 arrays, the rng state as JSON)."""
+        np.savez(
+            path, y=self.y, phases=self.phases, history=self.history,
+            history_pos=self.history_pos, sample_index=self.sample_index,
+            tacho_previous_angle=self.tacho_previous_angle,
+            rng=json.dumps(self.rng), topology=self.topology,
+        )  # fmt: skip
+
+    @classmethod
+    def load(cls, path: str | Path) -> SimulatorState:
+        with np.load(path) as f:
+            return cls(
+                f["y"].copy(), f["phases"].copy(), f["history"].copy(), int(f["history_pos"]),
+                int(f["sample_index"]), float(f["tacho_previous_angle"]),
+                json.loads(str(f["rng"])), str(f["topology"]),
+            )  # fmt: skip
 
 
 class GearboxSimulator:
-    """The 18-DOF gearbox advanced in chunks of output samples.
+    """The gearbox model (a :class:`ModelDescription` built from the
+    configuration, see :mod:`.drivetrain`) advanced in chunks of output samples.
 
     Parameters
     ----------
@@ -120,11 +162,13 @@ class GearboxSimulator:
         self._initial_config = config
         self._warmup = warmup
         self.geometry = GearPairGeometry.from_config(config.gears)
-        self._stiffness_model = MeshStiffness.from_config(config)
-        healthy = self._stiffness_model.table(None)
-        self.healthy_mean_stiffness = float(healthy.mean)
+        self._stiffness_models = drivetrain.mesh_models(config)
+        self._healthy_tables = [m.table(None) for m in self._stiffness_models]
+        self.healthy_mean_stiffness = float(self._healthy_tables[-1].mean)
         self._fir = design_decimation_filter(config.signal.steps_per_sample)
-        self._cos_off, self._sin_off = _cage_offsets(config.bearing.balls)
+        self._set_config(config)
+        self._kernel: Kernel = kernel_for(self._description)
+        self._ball_cos, self._ball_sin = Kernel.ball_trig(self._description)
         self.reset()
 
     # ------------------------------------------------------------ properties
@@ -132,6 +176,16 @@ class GearboxSimulator:
     @property
     def config(self) -> GearboxConfig:
         return self._config
+
+    @property
+    def description(self) -> ModelDescription:
+        """The model as bodies, elements and sensors, with the values in effect."""
+        return self._description
+
+    @property
+    def kernel_path(self) -> Path:
+        """The generated kernel's source file (in the cache directory)."""
+        return self._kernel.path
 
     @property
     def sample_rate(self) -> float:
@@ -153,26 +207,60 @@ class GearboxSimulator:
         return (len(self._fir) - 1) / 2 * self._config.signal.time_step
 
     @property
-    def stiffness_table(self):
-        """The mesh stiffness table in use (see :mod:`.stiffness`)."""
-        return self._table
+    def stiffness_table(self) -> StiffnessTable:
+        """The studied pair's mesh stiffness table in use (see :mod:`.stiffness`)."""
+        return self._tables[-1]
 
     def characteristic_frequencies(self) -> dict[str, float]:
         return characteristic_frequencies(self._config)
 
+    # ------------------------------------------------------------ state
+
+    @property
+    def state(self) -> SimulatorState:
+        """A copy of the state now; assign one to continue from it."""
+        return SimulatorState(
+            self._y.copy(), self._phases.copy(), self._history.copy(),
+            int(self._history_pos[0]), self._sample_index, self._tacho_previous_angle,
+            copy.deepcopy(self._rng.bit_generator.state), self._kernel.topology,
+        )  # fmt: skip
+
+    @state.setter
+    def state(self, state: SimulatorState) -> None:
+        if state.topology != self._kernel.topology or state.y.shape != self._y.shape:
+            raise ValueError("this state belongs to a model of another topology")
+        self._y = state.y.astype(np.float64, copy=True)
+        self._phases = state.phases.astype(np.float64, copy=True)
+        self._history = state.history.astype(np.float64, copy=True)
+        self._history_pos = np.array([state.history_pos], dtype=np.int64)
+        self._sample_index = int(state.sample_index)
+        self._tacho_previous_angle = float(state.tacho_previous_angle)
+        self._rng = np.random.default_rng()
+        self._rng.bit_generator.state = copy.deepcopy(state.rng)
+
     # ------------------------------------------------------------ set-up
+
+    def _set_config(self, config: GearboxConfig) -> None:
+        """Tables, description and parameter vector for ``config`` (same topology)."""
+        spall = config.fault.spall
+        tables = list(self._healthy_tables)
+        tables[-1] = self._stiffness_models[-1].table(spall) if spall.active else tables[-1]
+        self._tables = tables
+        self._description = drivetrain.describe(config, tables)
+        kernel = getattr(self, "_kernel", None)
+        if kernel is not None:
+            self._params = kernel.parameter_vector(self._description)
+        self._table_values = Kernel.tables(self._description)
+        self._config = config
 
     def reset(self) -> None:
         """Back to the configuration given at construction, sample 0, steady state."""
-        self._config = self._initial_config
-        self._table = self._stiffness_model.table(self._config.fault.spall)
-        self._params = self._parameters(self._config)
-        self._table_values = np.ascontiguousarray(self._table.stiffness, dtype=np.float64)
+        self._set_config(self._initial_config)
         self._rng = np.random.default_rng(self._config.signal.seed)
-        self._phases = np.zeros(dyn.N_PHASES)
+        self._phases = np.zeros(self._kernel.n_phases)
         self._y = self._static_equilibrium()
         n_taps = len(self._fir)
-        self._history = np.zeros((2 * n_taps, dyn.N_RAW))
+        self._history = np.zeros((2 * n_taps, self._kernel.n_raw))
         self._history_pos = np.zeros(1, dtype=np.int64)
         self._sample_index = 0
         self._tacho_previous_angle = 0.0
@@ -181,137 +269,91 @@ class GearboxSimulator:
             self.advance(max(1, round(self._warmup * self.sample_rate)))
             self._sample_index = 0
 
-    def _parameters(self, config: GearboxConfig) -> np.ndarray:
-        g = config.gears
-        geo = self.geometry
-        rb1, rb2 = geo.base_radius1, geo.base_radius2
-        crack = CrackStiffness.from_config(config, rb1)
-        omega1 = config.operating.pinion_speed
-        t1 = config.operating.load_torque
-        j1, j2 = g.pinion.inertia, g.gear.inertia
-        m_equiv = j1 * j2 / (j1 * rb2**2 + j2 * rb1**2)
-        j_rigid = j1 + j2 * (rb1 / rb2) ** 2  # rigid-body rotation seen at the pinion
-        br = config.bearing
-        sup = config.support
-        p = np.zeros(dyn.N_PARAMS)
-        p[dyn.P_INV_MASS :] = 1.0 / self._inertias(config)
-        p[dyn.P_RB1] = rb1
-        p[dyn.P_RB2] = rb2
-        p[dyn.P_COS_ALPHA] = math.cos(g.pressure_angle)
-        p[dyn.P_SIN_ALPHA] = math.sin(g.pressure_angle)
-        p[dyn.P_MESH_DAMPING] = (
-            2.0 * g.mesh_damping_ratio * math.sqrt(self.healthy_mean_stiffness * m_equiv)
-        )
-        p[dyn.P_T1] = t1
-        p[dyn.P_T2] = t1 * rb2 / rb1  # = T1 z2/z1 (paper eqs 13-18)
-        p[dyn.P_SPEED_SLOPE] = j_rigid / SPEED_TIME_CONSTANT
-        p[dyn.P_OMEGA1] = omega1
-        p[dyn.P_OMEGA2] = omega1 * g.pinion.teeth / g.gear.teeth
-        p[dyn.P_K_SHAFT1] = crack.shaft_stiffness
-        p[dyn.P_K_SHAFT2] = crack.shaft_stiffness
-        p[dyn.P_C_SHAFT] = config.shaft.damping
-        p[dyn.P_DK_X] = crack.delta_kx
-        p[dyn.P_DK_Y] = crack.delta_ky
-        p[dyn.P_COS_THETA] = math.cos(crack.initial_angle)
-        p[dyn.P_SIN_THETA] = math.sin(crack.initial_angle)
-        p[dyn.P_WHIRL] = crack.whirl_amplitude
-        p[dyn.P_K_BALL] = br.contact_stiffness
-        p[dyn.P_C_BALL] = br.contact_damping
-        p[dyn.P_CLEARANCE] = br.radial_clearance
-        ratio = br.ball_diameter / br.pitch_diameter * math.cos(math.radians(br.contact_angle_deg))
-        p[dyn.P_CAGE_RATIO] = 0.5 * (1.0 - ratio)
-        p[dyn.P_K_HOUSING] = sup.housing_stiffness
-        p[dyn.P_C_HOUSING] = sup.housing_damping
-        p[dyn.P_K_SENSOR] = sup.resonator_stiffness
-        p[dyn.P_C_SENSOR] = sup.resonator_damping
-        return p
-
-    @property
-    def state(self) -> np.ndarray:
-        """Copy of the state now: 18 positions then 18 velocities (see dynamics)."""
-        return self._y.copy()
-
     def derivative(self, y: np.ndarray, elapsed: float = 0.0) -> np.ndarray:
         """Time derivative of state ``y`` at ``elapsed`` seconds from now.
 
-        The nominal phases advance at the current speeds; this is the
-        right-hand side the integrator uses, for reference solvers and checks.
+        The nominal phases advance at their speeds; this is the right-hand side
+        the integrator uses, for reference solvers and checks.
         """
-        p = self._params
-        omega = np.array(
-            [p[dyn.P_OMEGA1], p[dyn.P_OMEGA1] * p[dyn.P_CAGE_RATIO],
-             p[dyn.P_OMEGA2] * p[dyn.P_CAGE_RATIO]]
-        )  # fmt: skip
-        phases = self._phases[:3] + omega * elapsed
+        n_phases = self._kernel.n_phases
+        phases = self._phases + self._params[:n_phases] * elapsed
         trig = np.column_stack((np.cos(phases), np.sin(phases))).ravel()
-        dydt = np.empty(dyn.N_STATE)
-        scratch = np.empty(dyn.N_RAW)
-        dyn.rhs(
-            np.ascontiguousarray(y, dtype=np.float64), phases[0], trig, p, self._table_values,
-            self._cos_off, self._sin_off, dydt, scratch,
+        dydt = np.empty(self._kernel.n_state)
+        scratch = np.empty(self._kernel.n_raw)
+        self._kernel.module.rhs(
+            np.ascontiguousarray(y, dtype=np.float64), phases, trig, self._params,
+            self._table_values, self._ball_cos, self._ball_sin, dydt, scratch,
         )  # fmt: skip
         return dydt
 
-    def _accelerations(self, y: np.ndarray) -> np.ndarray:
-        return self.derivative(y)[dyn.N_DOF :]
-
     def _static_equilibrium(self) -> np.ndarray:
-        """Positions where every force balances at rest (gear angle held at 0).
+        """Positions where every force balances at rest.
 
-        The rigid-body rotation is neutral, so the gear angle is fixed and the
-        gear's torque balance, which repeats the pinion's, is dropped.
+        The rigid-body rotation is neutral, so the last shaft's angle is held
+        at 0 and its torque balance, which repeats the others', is dropped.
         """
-        free = np.array([i for i in range(dyn.N_DOF) if i != 5])
-        masses = self._inertias(self._config)[free]
-        y = np.zeros(dyn.N_STATE)
-        # start from the mesh deflection under the nominal load
-        y[2] = self._params[dyn.P_T1] / self.geometry.base_radius1 / self._table_values[0]
-        y[2] /= self.geometry.base_radius1
+        d = self._description
+        layout = d.layout
+        n_dof = layout.n_dof
+        meshes = d.elements_of(GearMesh)
+        fixed = layout.index(meshes[-1].driven, "rotation")
+        free = np.array([i for i in range(n_dof) if i != fixed])
+        masses = layout.inertias()[free]
+        y = np.zeros(layout.n_state)
+        # start from each mesh's deflection under the nominal load, output side first
+        torques = [self._config.operating.load_torque]
+        for mesh in meshes[:-1]:
+            torques.append(torques[-1] * mesh.base_radius_driven / mesh.base_radius_driver)
+        for mesh, torque in zip(reversed(meshes), reversed(torques), strict=True):
+            delta = torque / mesh.base_radius_driver / mesh.table[0]
+            driven = y[layout.index(mesh.driven, "rotation")]
+            y[layout.index(mesh.driver, "rotation")] = (
+                delta / mesh.sense - mesh.base_radius_driven * driven
+            ) / mesh.base_radius_driver
 
         def residual(x: np.ndarray) -> np.ndarray:
             y[free] = x * 1e-6
-            return self._accelerations(y)[free] * masses
+            return self.derivative(y)[n_dof:][free] * masses
 
         solution = optimize.root(residual, y[free] * 1e6, method="hybr", tol=1e-12)
         y[free] = solution.x * 1e-6
         return y
 
-    @staticmethod
-    def _inertias(config: GearboxConfig) -> np.ndarray:
-        """Mass or moment of inertia of each degree of freedom, in DOF order."""
-        g = config.gears
-        sup = config.support
-        shaft_side = [sup.inner_race_mass] * 2 + [sup.housing_mass] * 2 + [sup.resonator_mass] * 2
-        return np.array(
-            [
-                g.pinion.mass,
-                g.pinion.mass,
-                g.pinion.inertia,
-                g.gear.mass,
-                g.gear.mass,
-                g.gear.inertia,
-            ]
-            + shaft_side * 2
-        )
+    # ------------------------------------------------------------ diagnostics
+
+    def cage_angles(self, chunk: SimulationChunk) -> np.ndarray:
+        """Cage angle of every bearing (rad, in [0, 2 pi)), ``(n, bearings)``, from a
+        chunk simulated with ``record_states=True``."""
+        if chunk.phases is None:
+            raise ValueError("cage_angles needs a chunk simulated with record_states=True")
+        d = self._description
+        columns = [d.phase_index(b.cage) for b in d.elements_of(BallBearing)]
+        return np.mod(chunk.phases[:, columns], 2.0 * np.pi)
 
     def ball_loads(self, chunk: SimulationChunk, include_damping: bool = True) -> np.ndarray:
-        """Load of every ball (N), shape (n, 2 bearings, balls), from a chunk
-        simulated with ``record_states=True`` (see :mod:`.bearings`)."""
+        """Load of every ball (N), shape (n, bearings, balls), from a chunk
+        simulated with ``record_states=True``, by the integrator's own law
+        (:func:`.elements.ball_bearing.ball_contact_force`).
+
+        ``include_damping=False``: the Hertzian load ``K_b delta^1.5`` alone,
+        which is what the paper plots.
+        """
         if chunk.states is None or chunk.phases is None:
             raise ValueError("ball_loads needs a chunk simulated with record_states=True")
-        return np.stack(
-            [
-                bearings.ball_loads(
-                    chunk.states,
-                    self._config.bearing,
-                    chunk.phases[:, phase],
-                    which,
-                    include_damping,
-                )  # fmt: skip
-                for which, (_, _, phase) in bearings.BEARING_NODES.items()
-            ],
-            axis=1,
-        )
+        cages = self.cage_angles(chunk)
+        layout = self._description.layout
+        loads = []
+        for k, bearing in enumerate(self._description.elements_of(BallBearing)):
+            relative = bearings.relative_motion(chunk.states, layout, bearing)
+            loads.append(bearing.loads(relative, cages[:, k], include_damping))
+        return np.stack(loads, axis=1)
+
+    def mesh_pair_forces(self, chunk: SimulationChunk) -> np.ndarray:
+        """Force carried by each tooth pair of the studied mesh (N), ``(n, pinion teeth)``."""
+        return self._studied_mesh().pair_forces(chunk.mesh_force, chunk.pinion_angle)
+
+    def _studied_mesh(self) -> GearMesh:
+        return [m for m in self._description.elements_of(GearMesh) if m.channels][0]
 
     # ------------------------------------------------------------ changes
 
@@ -338,12 +380,7 @@ class GearboxSimulator:
         if noise_std is not None:
             changes["signal"] = dataclasses.replace(config.signal, noise_std=noise_std)
         new = config.replace(**changes)  # validates
-        if new.fault.spall != config.fault.spall:
-            table = self._stiffness_model.table(new.fault.spall)
-            self._table = table
-            self._table_values = np.ascontiguousarray(table.stiffness, dtype=np.float64)
-        self._params = self._parameters(new)
-        self._config = new
+        self._set_config(new)
         return new
 
     def reconfigure(self, config: GearboxConfig) -> None:
@@ -366,11 +403,12 @@ class GearboxSimulator:
 
     def _integrate(self, n_samples: int, record_states: bool) -> tuple[np.ndarray, np.ndarray]:
         sig = self._config.signal
-        out = np.empty((n_samples, dyn.N_RAW))
-        states = np.empty((n_samples if record_states else 0, dyn.N_STATE + dyn.N_PHASES))
-        dyn.advance(
+        k = self._kernel
+        out = np.empty((n_samples, k.n_raw))
+        states = np.empty((n_samples if record_states else 0, k.n_state + k.n_phases))
+        k.module.advance(
             self._y, self._phases, self._params, self._table_values,
-            self._cos_off, self._sin_off, sig.time_step, sig.steps_per_sample, n_samples,
+            self._ball_cos, self._ball_sin, sig.time_step, sig.steps_per_sample, n_samples,
             self._fir, self._history, self._history_pos, out, states,
         )  # fmt: skip
         return out, states
@@ -380,25 +418,28 @@ class GearboxSimulator:
         if n_samples < 1:
             raise ValueError(f"n_samples = {n_samples!r} is out of range: allowed >= 1")
         sig = self._config.signal
+        k = self._kernel
         out, states = self._integrate(n_samples, record_states)
-        accel = out[:, : dyn.C_ACC_2Y + 1].copy()
+        n_sensors = len(self._description.sensors)
+        accel = out[:, :n_sensors].copy()
         if sig.noise_std > 0.0:
             accel += self._rng.normal(0.0, sig.noise_std, size=accel.shape)
-        angle = np.mod(np.arctan2(out[:, dyn.C_ANGLE_SIN], out[:, dyn.C_ANGLE_COS]), 2.0 * np.pi)
+        angle = np.mod(np.arctan2(out[:, k.n_raw - 1], out[:, k.n_raw - 2]), 2.0 * np.pi)
         previous = np.concatenate(([self._tacho_previous_angle], angle[:-1]))
         tacho = (angle < previous).astype(np.float64)  # wrapped past 2 pi
         self._tacho_previous_angle = float(angle[-1])
+        mesh = self._studied_mesh().name
         chunk = SimulationChunk(
             first_sample_index=self._sample_index,
             sample_rate=sig.sample_rate,
             accel=accel,
-            mesh_force=out[:, dyn.C_MESH_FORCE].copy(),
-            mesh_stiffness=out[:, dyn.C_MESH_STIFFNESS].copy(),
-            transmission_error=out[:, dyn.C_TE].copy(),
+            mesh_force=out[:, k.channel(f"{mesh}.force")].copy(),
+            mesh_stiffness=out[:, k.channel(f"{mesh}.stiffness")].copy(),
+            transmission_error=out[:, k.channel(f"{mesh}.transmission_error")].copy(),
             pinion_angle=angle,
             tacho=tacho,
-            states=states[:, : dyn.N_STATE] if record_states else None,
-            phases=states[:, dyn.N_STATE :] if record_states else None,
+            states=states[:, : k.n_state] if record_states else None,
+            phases=states[:, k.n_state :] if record_states else None,
         )
         self._sample_index += n_samples
         return chunk
@@ -413,6 +454,24 @@ class GearboxSimulator:
             n_total -= n
         return concatenate_chunks(pieces)
 
+
+def fault_response(
+    sim: GearboxSimulator,
+    duration: float,
+    spall: SpallFault | None = None,
+    crack: CrackFault | None = None,
+) -> tuple[SimulationChunk, SimulationChunk]:
+    """The same state run ``duration`` s without, then with the fault: (healthy, faulty).
+
+    Their difference is what the fault alone does (the "fault response"). The
+    simulator is left after the faulty run, with the fault in effect.
+    """
+    start = sim.state
+    healthy = sim.run(duration)
+    sim.state = start
+    sim.update(spall=spall, crack=crack)
+    faulty = sim.run(duration)
+    return healthy, faulty
 
 def concatenate_chunks(chunks: list[SimulationChunk]) -> SimulationChunk:
     """Join consecutive chunks into one."""

@@ -394,12 +394,16 @@ class StiffnessTable:
         whose contact is lost in a full-width spall band is not counted).
     contact_ratio : float
         Transverse contact ratio epsilon.
+    tooth_stiffness : ndarray, optional
+        ``(N1, n)``: stiffness of the pair formed by each pinion tooth (0 while
+        it is out of contact); the rows sum to ``stiffness``.
     """
 
     angle: FloatArray
     stiffness: FloatArray
     pairs_in_contact: NDArray[np.int_]
     contact_ratio: float
+    tooth_stiffness: FloatArray | None = None
 
     @property
     def mean(self) -> float:
@@ -455,7 +459,13 @@ class MeshStiffness:
 
     @classmethod
     def from_config(cls, config: GearboxConfig) -> MeshStiffness:
+        """The studied pair ``config.gears``."""
         return _mesh_for(config.gears, config.material)
+
+    @classmethod
+    def from_pair(cls, gears: GearPairConfig, material: MaterialConfig) -> MeshStiffness:
+        """Any pair (cached per pair and material)."""
+        return _mesh_for(gears, material)
 
     # ------------------------------------------------------------ per pair
 
@@ -553,13 +563,15 @@ class MeshStiffness:
             curves[spall.tooth] = spalled
         total = np.zeros(n)
         pairs = np.zeros(n, dtype=np.int_)
+        per_tooth = np.zeros((n1, n))
         local = np.arange(s.size)
         for i, curve in enumerate(curves):
             idx = (i * p + local) % n
             total[idx] += curve
             pairs[idx] += curve > 0.0
+            per_tooth[i, idx] = curve
         angle = np.arange(n) * (2.0 * math.pi / n)
-        return StiffnessTable(angle, total, pairs, g.contact_ratio)
+        return StiffnessTable(angle, total, pairs, g.contact_ratio, per_tooth)
 
 
 @functools.lru_cache(maxsize=8)

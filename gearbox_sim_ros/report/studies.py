@@ -179,12 +179,12 @@ def run_case(case: Case) -> CaseResult:
         # a second simulator: states are only needed over a short window
         sim_b = GearboxSimulator(config, warmup=WARMUP)
         part = sim_b.run(case.ball_window, record_states=True)
+        cages = sim_b.cage_angles(part)
+        # the pure Hertzian load K_b delta^1.5, as the paper plots it
+        all_loads = sim_b.ball_loads(part, include_damping=False)
         for bearing in (1, 2):
-            cage = np.mod(part.phases[:, bearings.BEARING_NODES[bearing][2]], 2.0 * np.pi)
-            # the pure Hertzian load K_b delta^1.5, as the paper plots it
-            loads = bearings.ball_loads(
-                part.states, config.bearing, cage, bearing, include_damping=False
-            )
+            cage = cages[:, bearing - 1]
+            loads = all_loads[:, bearing - 1]
             arrays[f"ball_loads{bearing}"] = loads
             arrays[f"ball_resultant{bearing}"] = bearings.resultant(loads, cage)
             arrays[f"cage_angle{bearing}"] = cage

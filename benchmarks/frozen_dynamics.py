@@ -1,4 +1,10 @@
-"""The 18-degree-of-freedom equations of motion and the compiled RK4 stepper.
+"""FROZEN REFERENCE, not used by the package: the hand-inlined 18-DOF kernel as it
+was before the model was assembled from elements (commit d41b326,
+``gearbox_sim_ros/model/dynamics.py``), kept only as the speed reference of
+``benchmarks/element_kernel.py``. Do not edit it to follow the model; a
+physics change shows up as a deviation in that benchmark, which is expected.
+
+The 18-degree-of-freedom equations of motion and the compiled RK4 stepper.
 
 Degrees of freedom (paper assumption 1; X vertical, gravity along -X):
 
@@ -424,3 +430,60 @@ def advance(
             for k in range(N_PHASES):
                 states[sample, N_STATE + k] = phases[k]
     history_pos[0] = pos
+
+
+# ---------------------------------------------------------------- frozen set-up
+# the parameter vector as gearbox_sim_ros/model/simulator.py built it at d41b326
+
+
+def parameter_vector(config, healthy_mean_stiffness: float) -> np.ndarray:
+    """``p`` for :func:`advance`, from a ``GearboxConfig`` (the paper's single stage)."""
+    from gearbox_sim_ros.model.geometry import GearPairGeometry
+    from gearbox_sim_ros.model.shaft import CrackStiffness
+
+    g = config.gears
+    geo = GearPairGeometry.from_config(g)
+    rb1, rb2 = geo.base_radius1, geo.base_radius2
+    crack = CrackStiffness.from_config(config, rb1)
+    omega1 = config.operating.pinion_speed
+    t1 = config.operating.load_torque
+    j1, j2 = g.pinion.inertia, g.gear.inertia
+    m_equiv = j1 * j2 / (j1 * rb2**2 + j2 * rb1**2)
+    j_rigid = j1 + j2 * (rb1 / rb2) ** 2
+    br = config.bearing
+    sup = config.support
+    shaft_side = [sup.inner_race_mass] * 2 + [sup.housing_mass] * 2 + [sup.resonator_mass] * 2
+    inertias = np.array(
+        [g.pinion.mass, g.pinion.mass, g.pinion.inertia, g.gear.mass, g.gear.mass, g.gear.inertia]
+        + shaft_side * 2
+    )
+    p = np.zeros(N_PARAMS)
+    p[P_INV_MASS:] = 1.0 / inertias
+    p[P_RB1] = rb1
+    p[P_RB2] = rb2
+    p[P_COS_ALPHA] = math.cos(g.pressure_angle)
+    p[P_SIN_ALPHA] = math.sin(g.pressure_angle)
+    p[P_MESH_DAMPING] = 2.0 * g.mesh_damping_ratio * math.sqrt(healthy_mean_stiffness * m_equiv)
+    p[P_T1] = t1
+    p[P_T2] = t1 * rb2 / rb1
+    p[P_SPEED_SLOPE] = j_rigid / 0.05
+    p[P_OMEGA1] = omega1
+    p[P_OMEGA2] = omega1 * g.pinion.teeth / g.gear.teeth
+    p[P_K_SHAFT1] = crack.shaft_stiffness
+    p[P_K_SHAFT2] = crack.shaft_stiffness
+    p[P_C_SHAFT] = config.shaft.damping
+    p[P_DK_X] = crack.delta_kx
+    p[P_DK_Y] = crack.delta_ky
+    p[P_COS_THETA] = math.cos(crack.initial_angle)
+    p[P_SIN_THETA] = math.sin(crack.initial_angle)
+    p[P_WHIRL] = crack.whirl_amplitude
+    p[P_K_BALL] = br.contact_stiffness
+    p[P_C_BALL] = br.contact_damping
+    p[P_CLEARANCE] = br.radial_clearance
+    ratio = br.ball_diameter / br.pitch_diameter * math.cos(math.radians(br.contact_angle_deg))
+    p[P_CAGE_RATIO] = 0.5 * (1.0 - ratio)
+    p[P_K_HOUSING] = sup.housing_stiffness
+    p[P_C_HOUSING] = sup.housing_damping
+    p[P_K_SENSOR] = sup.resonator_stiffness
+    p[P_C_SENSOR] = sup.resonator_damping
+    return p

@@ -1,0 +1,432 @@
+"""Description -> compiled kernel (generated source) and parameter vector.
+
+The kernel is Python source written out from the description's topology:
+one ``_rhs`` with a few lines per element (each element writes its own
+through :class:`_Writer`), then the net force on every coordinate, then the
+fixed RK4 stepper and decimator of :data:`_STEPPER`. It goes to a cache
+directory (``$GEARBOX_SIM_CACHE_DIR``, else ``$XDG_CACHE_HOME/gearbox_sim_ros``,
+else ``~/.cache/gearbox_sim_ros``) as ``kernel_<hash>.py``, readable, never
+into the source tree; numba compiles and caches it there.
+
+Determinism: every law the kernel calls is ``inline="always"``, inlined by
+numba into the one compiled ``advance``, so its machine code depends on its
+source alone, never on what numba's cache held (a separately compiled callee
+would be inlined by LLVM or not depending on the cache, and with fastmath the
+rounding would follow). The file name hashes the generated text together with
+the source of every law module and of this generator, so an edited law can
+never meet a stale compiled kernel.
+
+Parameter vector: the phase speeds, the inverse inertias in state order,
+gravity, then each element's :meth:`parameters` in element order.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.util
+import inspect
+import os
+import sys
+import tempfile
+from pathlib import Path
+from string import Template
+from types import ModuleType
+
+import numpy as np
+
+from . import elements as _elements_pkg
+from .description import ModelDescription
+from .elements import ball_bearing, base, cracked_shaft, drive, gear_mesh, spring_damper
+from .elements.ball_bearing import BallBearing
+from .elements.gear_mesh import GearMesh
+
+_LAW_MODULES = (base, spring_damper, ball_bearing, gear_mesh, cracked_shaft, drive)
+_IMPORTS = (
+    "from gearbox_sim_ros.model.elements.ball_bearing import bearing_force\n"
+    "from gearbox_sim_ros.model.elements.cracked_shaft import breathing\n"
+    "from gearbox_sim_ros.model.elements.gear_mesh import (\n"
+    "    mesh_contact_force, mesh_deflection, table_lookup,\n"
+    ")\n"
+    "from gearbox_sim_ros.model.elements.spring_damper import spring_damper_force\n"
+)
+
+
+def cache_directory() -> Path:
+    """Where generated kernels (and numba's compiled copies) are kept."""
+    explicit = os.environ.get("GEARBOX_SIM_CACHE_DIR")
+    if explicit:
+        return Path(explicit)
+    xdg = os.environ.get("XDG_CACHE_HOME")
+    root = Path(xdg) if xdg else Path.home() / ".cache"
+    return root / "gearbox_sim_ros"
+
+
+class ParameterLayout:
+    """Offset of every named parameter in the vector; see the module docstring."""
+
+    def __init__(self, description: ModelDescription) -> None:
+        d = description
+        self.n_phases = len(d.phases)
+        self.n_dof = d.layout.n_dof
+        self.inverse_mass = self.n_phases
+        self.gravity = self.n_phases + self.n_dof
+        self.offsets: dict[tuple[str, str], int] = {}
+        at = self.gravity + 1
+        for element in d.elements:
+            for key in element.parameters():
+                self.offsets[(element.name, key)] = at
+                at += 1
+        self.size = at
+
+    def vector(self, description: ModelDescription) -> np.ndarray:
+        """The parameter values of ``description`` (same topology) as the kernel reads them."""
+        d = description
+        p = np.empty(self.size)
+        p[: self.n_phases] = [ph.speed for ph in d.phases]
+        p[self.inverse_mass : self.gravity] = 1.0 / d.inertias()
+        p[self.gravity] = d.gravity
+        for element in d.elements:
+            for key, value in element.parameters().items():
+                p[self.offsets[(element.name, key)]] = value
+        return p
+
+
+class _Writer:
+    """The :class:`~.elements.base.Emitter` the elements write their lines to."""
+
+    def __init__(self, description: ModelDescription, params: ParameterLayout) -> None:
+        self.d = description
+        self.params = params
+        self.n = description.layout.n_dof
+        self.lines: list[str] = []
+        self.forces: dict[int, list[str]] = {i: [] for i in range(self.n)}
+        self.channels: list[tuple[str, str]] = []
+        self.phase_values: set[int] = set()
+        self.n_tables = 0
+        self.n_balls = 0
+        self._element = None
+        self._tag = ""
+
+    def start(self, index: int, element) -> None:
+        self._element = element
+        self._tag = f"e{index}"
+        self.lines.append(f"# {element.name}: {type(element).__name__} {list(element.bodies())}")
+
+    def pos(self, body: str, coordinate: str) -> str:
+        return f"y[{self.d.layout.index(body, coordinate)}]"
+
+    def vel(self, body: str, coordinate: str) -> str:
+        return f"y[{self.n + self.d.layout.index(body, coordinate)}]"
+
+    def param(self, name: str) -> str:
+        return f"p[{self.params.offsets[(self._element.name, name)]}]"
+
+    def var(self, name: str) -> str:
+        return f"{self._tag}_{name}"
+
+    def line(self, code: str) -> None:
+        self.lines.append(code)
+
+    def force(self, body: str, coordinate: str, expression: str) -> None:
+        self.forces[self.d.layout.index(body, coordinate)].append(expression)
+
+    def phase(self, name: str) -> str:
+        k = self.d.phase_index(name)
+        self.phase_values.add(k)
+        return f"ph[{k}]"
+
+    def cos_phase(self, name: str) -> str:
+        return f"trig[{2 * self.d.phase_index(name)}]"
+
+    def sin_phase(self, name: str) -> str:
+        return f"trig[{2 * self.d.phase_index(name) + 1}]"
+
+    def table(self) -> str:
+        self.n_tables += 1
+        return f"tables[{self.n_tables - 1}]"
+
+    def balls(self) -> int:
+        """Index of this bearing's ball offsets in the kernel's ``ball_cos`` tuple."""
+        self.n_balls += 1
+        return self.n_balls - 1
+
+    def channel(self, name: str, expression: str) -> None:
+        self.channels.append((name, expression))
+
+
+def _rhs_source(d: ModelDescription, params: ParameterLayout) -> tuple[str, _Writer]:
+    w = _Writer(d, params)
+    for index, element in enumerate(d.elements):
+        w.start(index, element)
+        element.emit(w)
+    n = w.n
+    body = list(w.lines)
+    body.append("# net force on every coordinate: each element with opposite signs on its bodies")
+    for i in range(n):
+        terms = " ".join(w.forces[i]) if w.forces[i] else "0.0"
+        body.append(f"f{i} = {terms}  # {d.layout.names()[i]}")
+    body.append("# accelerations: divided by the inertias, gravity along -x")
+    gravity_on = set(d.layout.translations())
+    for i in range(n):
+        g = f" - p[{params.gravity}]" if i in gravity_on else ""
+        body.append(f"a{i} = f{i} * p[{params.inverse_mass + i}]{g}")
+    body.append("for i in range(N_DOF):")
+    body.append("    dydt[i] = y[N_DOF + i]")
+    for i in range(n):
+        body.append(f"dydt[{n + i}] = a{i}")
+    body.append("if want_raw:")
+    raw = [(s.channel, f"a{d.layout.index(s.body, s.coordinate)}") for s in d.sensors]
+    raw += w.channels
+    for k, (name, expression) in enumerate(raw):
+        body.append(f"    raw[{k}] = {expression}  # {name}")
+    if not raw:
+        body.append("    pass")
+    text = "\n".join("    " + line for line in body)
+    w.channels = raw
+    return text, w
+
+
+_HEADER = '''"""Kernel generated by gearbox_sim_ros.model.assemble for '$NAME' (do not edit).
+
+State: $STATE_NAMES
+Raw channels: $RAW_NAMES
+"""
+
+import math
+
+import numba as nb
+import numpy as np
+
+$IMPORTS
+N_DOF = $N_DOF
+N_STATE = 2 * N_DOF
+N_PHASES = $N_PHASES
+N_RAW = $N_RAW
+TWO_PI = 2.0 * math.pi
+
+
+@nb.njit(cache=True, fastmath=True, error_model="numpy", inline="always")
+def _rhs(y, ph, trig, p, tables, ball_cos, ball_sin, dydt, raw, want_raw):
+    """dy/dt at state y; ph: nominal phases used as values, trig: cos/sin of every phase."""
+$RHS
+
+
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
+def rhs(y, ph, trig, p, tables, ball_cos, ball_sin, dydt, raw):
+    """The right-hand side, for use from Python."""
+    _rhs(y, ph, trig, p, tables, ball_cos, ball_sin, dydt, raw, True)
+'''
+
+_STEPPER = '''
+
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
+def advance(y, phases, p, tables, ball_cos, ball_sin, dt, steps_per_sample, n_samples,
+            fir, history, history_pos, out, states):
+    """Advance n_samples output samples with classical RK4 (see model/assemble.py).
+
+    history: (2 L, N_RAW) double-written ring of the raw channels at the internal
+    rate; each output sample is the FIR fir (L taps) over its last L entries, once
+    every steps_per_sample steps. y, phases, history, history_pos are updated in
+    place. states: (n_samples, N_STATE + N_PHASES) or empty.
+    """
+    n_taps = fir.shape[0]
+    stages = np.empty((4, N_STATE))
+    tmp = np.empty(N_STATE)
+    trig_at = np.empty((3, 2 * N_PHASES))  # cos/sin of the phases at t, t + dt/2, t + dt
+    inc_half = np.empty(2 * N_PHASES)
+    inc_full = np.empty(2 * N_PHASES)
+    ph = np.zeros(N_PHASES)
+    raw = np.empty(N_RAW + 2)
+    omega = np.empty(N_PHASES)
+    for k in range(N_PHASES):
+        omega[k] = p[k]
+    half = 0.5 * dt
+    sixth = dt / 6.0
+    for k in range(N_PHASES):
+        inc_half[2 * k] = math.cos(omega[k] * half)
+        inc_half[2 * k + 1] = math.sin(omega[k] * half)
+        inc_full[2 * k] = math.cos(omega[k] * dt)
+        inc_full[2 * k + 1] = math.sin(omega[k] * dt)
+    pos = history_pos[0]
+    record = states.shape[0] > 0
+    for sample in range(n_samples):
+        for _ in range(steps_per_sample):
+            for k in range(N_PHASES):
+                c = math.cos(phases[k])
+                s = math.sin(phases[k])
+                trig_at[0, 2 * k] = c
+                trig_at[0, 2 * k + 1] = s
+                trig_at[1, 2 * k] = c * inc_half[2 * k] - s * inc_half[2 * k + 1]
+                trig_at[1, 2 * k + 1] = s * inc_half[2 * k] + c * inc_half[2 * k + 1]
+                trig_at[2, 2 * k] = c * inc_full[2 * k] - s * inc_full[2 * k + 1]
+                trig_at[2, 2 * k + 1] = s * inc_full[2 * k] + c * inc_full[2 * k + 1]
+            # one call site for the four stages, so the inlined right-hand side
+            # is compiled once
+            for stage in range(4):
+                if stage == 0:
+                    for i in range(N_STATE):
+                        tmp[i] = y[i]
+                    at, shift = 0, 0.0
+                else:
+                    h = dt if stage == 3 else half
+                    previous = stages[stage - 1]
+                    for i in range(N_STATE):
+                        tmp[i] = y[i] + h * previous[i]
+                    at, shift = (2, dt) if stage == 3 else (1, half)
+$PHASE_VALUES
+                # the raw channels are those of the step's start: only stage 1 writes them
+                _rhs(tmp, ph, trig_at[at], p, tables, ball_cos, ball_sin, stages[stage], raw,
+                     stage == 0)
+            # the tacho angle travels through the filter as its cosine and sine,
+            # so it gets the same delay as every other channel
+            reached = phases[$TACHO_PHASE] + $TACHO_SENSE * y[$TACHO_ROTATION]
+            raw[N_RAW] = math.cos(reached)
+            raw[N_RAW + 1] = math.sin(reached)
+            for i in range(N_STATE):
+                slope = stages[0, i] + 2.0 * stages[1, i] + 2.0 * stages[2, i] + stages[3, i]
+                y[i] += sixth * slope
+            # wrap the phases so float64 keeps its resolution over hours; the usual
+            # one-turn case by subtraction, exact (Sterbenz), equal to x % TWO_PI
+            for k in range(N_PHASES):
+                x = phases[k] + omega[k] * dt
+                if TWO_PI <= x < 2.0 * TWO_PI:
+                    x -= TWO_PI
+                elif not 0.0 <= x < TWO_PI:
+                    x = x % TWO_PI
+                phases[k] = x
+            for c in range(N_RAW + 2):
+                history[pos, c] = raw[c]
+                history[pos + n_taps, c] = raw[c]
+            pos += 1
+            if pos == n_taps:
+                pos = 0
+        for c in range(N_RAW + 2):
+            out[sample, c] = 0.0
+        for k in range(n_taps):
+            weight = fir[k]
+            for c in range(N_RAW + 2):
+                out[sample, c] += weight * history[pos + k, c]
+        if record:
+            for i in range(N_STATE):
+                states[sample, i] = y[i]
+            for k in range(N_PHASES):
+                states[sample, N_STATE + k] = phases[k]
+    history_pos[0] = pos
+'''
+
+
+def generate_source(description: ModelDescription) -> tuple[str, dict]:
+    """Kernel source for ``description`` and facts about it (channels, counts)."""
+    d = description
+    params = ParameterLayout(d)
+    rhs, writer = _rhs_source(d, params)
+    phase_values = "\n".join(
+        f"                ph[{k}] = phases[{k}] + omega[{k}] * shift"
+        for k in sorted(writer.phase_values)
+    ) or "                pass"
+    values = dict(
+        NAME=d.name,
+        STATE_NAMES=", ".join(d.layout.names()),
+        RAW_NAMES=", ".join(name for name, _ in writer.channels) + ", tacho cos, tacho sin",
+        IMPORTS=_IMPORTS,
+        N_DOF=d.layout.n_dof,
+        N_PHASES=len(d.phases),
+        N_RAW=len(writer.channels),
+        RHS=rhs,
+        PHASE_VALUES=phase_values,
+        TACHO_PHASE=d.phase_index(d.tacho.phase),
+        TACHO_SENSE=repr(float(d.tacho.sense)),
+        TACHO_ROTATION=d.layout.index(d.tacho.body, "rotation"),
+    )
+    source = Template(_HEADER).substitute(values) + Template(_STEPPER).substitute(values)
+    facts = {
+        "raw_channels": [name for name, _ in writer.channels],
+        "n_tables": writer.n_tables,
+        "n_balls": writer.n_balls,
+    }
+    return source, facts
+
+
+def _fingerprint(source: str) -> str:
+    h = hashlib.sha256(source.encode())
+    for module in (*_LAW_MODULES, sys.modules[__name__], _elements_pkg):
+        h.update(inspect.getsource(module).encode())
+    return h.hexdigest()[:20]
+
+
+class Kernel:
+    """A compiled kernel for one topology, and how to feed it."""
+
+    def __init__(self, description: ModelDescription) -> None:
+        self.source, facts = generate_source(description)
+        self.raw_channels: list[str] = facts["raw_channels"]
+        self.n_raw = len(self.raw_channels) + 2  # + tacho cos, sin
+        self.params = ParameterLayout(description)
+        self.topology = description.topology_hash()
+        self.n_state = description.layout.n_state
+        self.n_phases = len(description.phases)
+        self.path = _write(self.source, _fingerprint(self.source))
+        self.module = _load(self.path)
+
+    def parameter_vector(self, description: ModelDescription) -> np.ndarray:
+        if description.topology_hash() != self.topology:
+            raise ValueError("the description's topology differs from the compiled kernel's")
+        return self.params.vector(description)
+
+    @staticmethod
+    def tables(description: ModelDescription) -> tuple[np.ndarray, ...]:
+        tables = tuple(
+            np.ascontiguousarray(m.table, dtype=np.float64)
+            for m in description.elements_of(GearMesh)
+        )  # fmt: skip
+        return tables or (np.zeros(1),)
+
+    @staticmethod
+    def ball_trig(description: ModelDescription) -> tuple[tuple[np.ndarray, ...], ...]:
+        """cos and sin of the ball offsets, one array per bearing, in element order."""
+        offsets = [b.ball_offsets() for b in description.elements_of(BallBearing)]
+        offsets = offsets or [np.zeros(1)]
+        return tuple(np.cos(a) for a in offsets), tuple(np.sin(a) for a in offsets)
+
+    def channel(self, name: str) -> int:
+        """Column of a raw channel (sensor name or ``<mesh>.force`` ...)."""
+        return self.raw_channels.index(name)
+
+
+def _write(source: str, fingerprint: str) -> Path:
+    directory = cache_directory()
+    directory.mkdir(parents=True, exist_ok=True)
+    path = directory / f"kernel_{fingerprint}.py"
+    if not path.exists() or path.read_text() != source:
+        # atomic: concurrent processes (sweep workers) never see half a file
+        fd, tmp = tempfile.mkstemp(dir=directory, suffix=".tmp")
+        with os.fdopen(fd, "w") as f:
+            f.write(source)
+        os.replace(tmp, path)
+    return path
+
+
+_LOADED: dict[Path, ModuleType] = {}
+
+
+def _load(path: Path) -> ModuleType:
+    if path not in _LOADED:
+        name = f"gearbox_sim_kernel_{path.stem}"
+        spec = importlib.util.spec_from_file_location(name, path)
+        assert spec is not None and spec.loader is not None
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[name] = module
+        spec.loader.exec_module(module)
+        _LOADED[path] = module
+    return _LOADED[path]
+
+
+_KERNELS: dict[str, Kernel] = {}
+
+
+def kernel_for(description: ModelDescription) -> Kernel:
+    """The compiled kernel of ``description``'s topology (one per process and topology)."""
+    key = description.topology_hash()
+    if key not in _KERNELS:
+        _KERNELS[key] = Kernel(description)
+    return _KERNELS[key]

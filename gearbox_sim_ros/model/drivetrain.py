@@ -1,0 +1,177 @@
+"""A gear train as a description: the paper's gearbox and the test rig, from one builder.
+
+``config.upstream_stages`` (motor side first) followed by ``config.gears`` (the
+studied pair) make a chain of stages on ``stages + 1`` shafts::
+
+    motor -> shaft 1 =stage 1= shaft 2 =stage 2= ... shaft S+1 <- brake
+
+Per shaft: one turning body (the gears on it, lumped: masses and inertias
+added; a rigid shaft between two gears on the same shaft), the shaft as a
+spring-damper to its inner race, a ball bearing to its housing, the housing on
+the ground. The two shafts of the studied pair carry the sensor resonators
+(``sensor1`` on its pinion's housing, ``sensor2`` on its gear's). The spall is on
+the studied pinion's tooth; the crack on the studied pinion's shaft. With no
+upstream stage this is exactly the paper's 18-DOF model (physics.md section 6).
+
+Speeds follow the nominal kinematics from the motor speed ``operating.speed_rpm``
+on shaft 1: ``omega_{j+1} = omega_j z_pinion / z_gear``, each shaft turning the
+other way from the one before. The motor torque is ``operating.load_torque``;
+the brake on the last shaft takes ``T_1 prod(r_b,gear / r_b,pinion)`` (no losses).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from .bodies import Body
+from .config import GearboxConfig, GearPairConfig
+from .description import ModelDescription, Phase, Sensor, Tacho
+from .elements import BallBearing, Brake, CrackedShaft, GearMesh, Motor, SpringDamper
+from .elements.ball_bearing import cage_ratio
+from .geometry import GearPairGeometry
+from .shaft import CrackStiffness, shaft_bending_stiffness
+from .stiffness import MeshStiffness, StiffnessTable
+
+#: motor speed-torque slope: brings the rigid-body rotation to rest in about
+#: this time constant (s); any stiff speed-controlled drive would do
+SPEED_TIME_CONSTANT = 0.05
+
+ACCEL_CHANNELS = ("sensor1_x", "sensor1_y", "sensor2_x", "sensor2_y")
+
+
+@dataclass(frozen=True)
+class Train:
+    """Kinematics of the chain: per stage its pair and geometry, per shaft its speed."""
+
+    stages: tuple[GearPairConfig, ...]
+    geometries: tuple[GearPairGeometry, ...]
+    speeds: tuple[float, ...]  # rad/s of each shaft
+    senses: tuple[float, ...]  # +1 / -1 per shaft
+
+    @classmethod
+    def from_config(cls, config: GearboxConfig) -> Train:
+        stages = (*config.upstream_stages, config.gears)
+        geometries = tuple(GearPairGeometry.from_config(s) for s in stages)
+        speeds = [config.operating.pinion_speed]
+        senses = [1.0]
+        for s in stages:
+            speeds.append(speeds[-1] * s.pinion.teeth / s.gear.teeth)
+            senses.append(-senses[-1])
+        return cls(stages, geometries, tuple(speeds), tuple(senses))
+
+    @property
+    def studied(self) -> int:
+        """Index of the studied stage (the last)."""
+        return len(self.stages) - 1
+
+    def shaft_bodies(self) -> list[str]:
+        if len(self.stages) == 1:
+            return ["pinion", "gear"]
+        return [f"shaft{j + 1}" for j in range(len(self.stages) + 1)]
+
+
+def mesh_models(config: GearboxConfig) -> list[MeshStiffness]:
+    """The stiffness model of each stage (cached per pair and material)."""
+    return [MeshStiffness.from_pair(s, config.material) for s in (*config.upstream_stages,
+                                                                   config.gears)]  # fmt: skip
+
+
+def describe(config: GearboxConfig, tables: list[StiffnessTable]) -> ModelDescription:
+    """The description of ``config``'s gear train; ``tables[j]`` is stage j's stiffness."""
+    train = Train.from_config(config)
+    names = train.shaft_bodies()
+    n_shafts = len(names)
+    stages = train.stages
+    studied = train.studied
+    sup, br = config.support, config.bearing
+
+    # --- bodies: the turning ones first, then per shaft race, housing, sensor
+    bodies = []
+    for j, name in enumerate(names):
+        on_shaft = ([stages[j - 1].gear] if j > 0 else []) + (
+            [stages[j].pinion] if j < len(stages) else []
+        )
+        bodies.append(Body(name, sum(g.mass for g in on_shaft), sum(g.inertia for g in on_shaft),
+                           train.senses[j]))  # fmt: skip
+    sensor_of = {studied: "sensor1", studied + 1: "sensor2"}
+    for j in range(n_shafts):
+        n = j + 1
+        bodies.append(Body(f"race{n}", sup.inner_race_mass))
+        bodies.append(Body(f"housing{n}", sup.housing_mass))
+        if j in sensor_of:
+            bodies.append(Body(sensor_of[j], sup.resonator_mass))
+
+    # --- nominal phases: each driving shaft, then each cage
+    ratio = cage_ratio(br.ball_diameter, br.pitch_diameter, br.contact_angle_deg)
+    phases = [Phase(f"shaft{j + 1}", train.speeds[j]) for j in range(len(stages))]
+    phases += [Phase(f"cage{j + 1}", train.speeds[j] * ratio) for j in range(n_shafts)]
+
+    # --- elements
+    elements: list = []
+    crack = CrackStiffness.from_config(
+        config, train.geometries[studied].base_radius1,
+        pinion_torque=config.operating.load_torque * train.speeds[0] / train.speeds[studied],
+    )  # fmt: skip
+    for j, (pair, geo) in enumerate(zip(stages, train.geometries, strict=True)):
+        j1, j2 = pair.pinion.inertia, pair.gear.inertia
+        rb1, rb2 = geo.base_radius1, geo.base_radius2
+        m_equiv = j1 * j2 / (j1 * rb2**2 + j2 * rb1**2)
+        healthy_mean = mesh_models(config)[j].table(None).mean
+        sense = train.senses[j]
+        alpha = pair.pressure_angle
+        elements.append(GearMesh(
+            name="mesh" if len(stages) == 1 else f"mesh{j + 1}",
+            driver=names[j], driven=names[j + 1], phase=f"shaft{j + 1}",
+            base_radius_driver=rb1, base_radius_driven=rb2,
+            line_of_action=(math.cos(alpha), -sense * math.sin(alpha)), sense=sense,
+            damping=2.0 * pair.mesh_damping_ratio * math.sqrt(healthy_mean * m_equiv),
+            table=tables[j].stiffness, pair_tables=tables[j].tooth_stiffness,
+            whirl=crack.whirl_amplitude if j == studied else 0.0,
+            phase_speed=train.speeds[j], channels=j == studied,
+        ))  # fmt: skip
+    k_shaft = shaft_bending_stiffness(
+        config.material.youngs_modulus, config.shaft.diameter, config.shaft.span
+    )
+    for j, name in enumerate(names):
+        n = j + 1
+        if j == studied:
+            elements.append(CrackedShaft(
+                f"shaft{n}", name, f"race{n}", f"shaft{n}", crack.shaft_stiffness,
+                config.shaft.damping, crack.delta_kx, crack.delta_ky, crack.initial_angle,
+            ))  # fmt: skip
+        else:
+            elements.append(SpringDamper(f"shaft{n}", name, f"race{n}", k_shaft,
+                                         config.shaft.damping))  # fmt: skip
+    for j in range(n_shafts):
+        n = j + 1
+        elements.append(BallBearing(
+            f"bearing{n}", f"race{n}", f"housing{n}", f"cage{n}", br.balls,
+            br.contact_stiffness, br.contact_damping, br.radial_clearance,
+        ))  # fmt: skip
+    for j in range(n_shafts):
+        n = j + 1
+        elements.append(SpringDamper(f"foundation{n}", f"housing{n}", None,
+                                     sup.housing_stiffness, sup.housing_damping))  # fmt: skip
+    for j, sensor in sorted(sensor_of.items()):
+        elements.append(SpringDamper(f"{sensor}_mount", sensor, f"housing{j + 1}",
+                                     sup.resonator_stiffness, sup.resonator_damping))  # fmt: skip
+    omega0 = train.speeds[0]
+    j_rigid = sum(b.inertia * (w / omega0) ** 2
+                  for b, w in zip(bodies[:n_shafts], train.speeds, strict=True))  # fmt: skip
+    t1 = config.operating.load_torque
+    t_out = t1
+    for geo in train.geometries:
+        t_out = t_out * geo.base_radius2 / geo.base_radius1  # = T1 z2/z1 per stage (eqs 13-18)
+    elements.append(Motor("motor", names[0], t1, j_rigid / SPEED_TIME_CONSTANT, train.senses[0]))
+    elements.append(Brake("brake", names[-1], t_out, train.senses[-1]))
+
+    sensors = tuple(
+        Sensor(f"{s}_{q}", s, q) for _, s in sorted(sensor_of.items()) for q in ("x", "y")
+    )
+    return ModelDescription(
+        name="paper gearbox" if len(stages) == 1 else f"{len(stages)}-stage gear train",
+        bodies=tuple(bodies), phases=tuple(phases), elements=tuple(elements),
+        sensors=sensors,
+        tacho=Tacho(f"shaft{studied + 1}", names[studied], train.senses[studied]),
+    )  # fmt: skip

@@ -1,0 +1,165 @@
+"""Spur gear mesh between a driving and a driven gear body (paper eqs 19, 47, 49).
+
+Transmission error, with ``n`` the unit vector of the line of action (the
+direction of the force on the driver), ``s`` the sense in which the driver
+turns and ``e`` a displacement excitation along the line (the whirl of a
+cracked shaft, paper eqs 43-46)::
+
+    delta = n . (r_driven - r_driver) + s (r_b1 theta_1 + r_b2 theta_2) - e
+    F     = max(0, k_m(phi) delta + c_m d(delta)/dt)   if delta > 0, else 0
+
+(no tension, no back-flank contact). The driver takes ``+F n`` and the torque
+``-s F r_b1``, the driven gear ``-F n`` and ``-s F r_b2``. ``k_m`` is looked
+up in the stiffness table over one driver revolution (:mod:`..stiffness`) at
+the angle the driver has actually reached, its nominal phase plus ``s``
+times its rotation deviation. For the paper's pair ``n = (cos a, -sin a)``.
+
+>>> float(mesh_contact_force(1e-6, 0.0, 6.6e8, 1000.0))
+660.0
+>>> float(mesh_contact_force(-1e-6, 0.0, 6.6e8, 1000.0))
+0.0
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numba as nb
+import numpy as np
+
+from .base import LAW_OPTIONS, Emitter
+
+TWO_PI = 2.0 * math.pi
+
+
+@nb.njit(**LAW_OPTIONS)
+def table_lookup(table: np.ndarray, angle: float) -> float:
+    """Linear interpolation in a table over [0, 2 pi), periodic."""
+    n = table.shape[0]
+    turns = angle * (1.0 / TWO_PI)
+    pos = (turns - math.floor(turns)) * n  # floor is much cheaper than fmod here
+    i = int(pos)
+    frac = pos - i
+    if i >= n:
+        i = 0
+        frac = 0.0
+    j = i + 1
+    if j == n:
+        j = 0
+    return table[i] + frac * (table[j] - table[i])
+
+
+@nb.njit(**LAW_OPTIONS)
+def mesh_deflection(
+    dx: float, dy: float, theta_driver: float, theta_driven: float,
+    nx: float, ny: float, lever_driver: float, lever_driven: float, excitation: float,
+) -> float:  # fmt: skip
+    """``delta`` (m) from the driven-minus-driver displacement ``(dx, dy)`` and the
+    rotations; ``lever_*`` are ``s r_b``. Also gives the rate from the velocities."""
+    return (
+        dx * nx + dy * ny + lever_driver * theta_driver + lever_driven * theta_driven - excitation
+    )
+
+
+@nb.njit(**LAW_OPTIONS)
+def mesh_contact_force(delta: float, rate: float, stiffness: float, damping: float) -> float:
+    """Mesh force (N, >= 0): Kelvin-Voigt while in contact, nothing in tension."""
+    force = 0.0
+    if delta > 0.0:
+        force = stiffness * delta + damping * rate
+        if force < 0.0:
+            force = 0.0
+    return force
+
+
+@dataclass(frozen=True, eq=False)
+class GearMesh:
+    """Mesh of ``driver`` (base radius ``base_radius_driver``) with ``driven``.
+
+    ``table``: mesh stiffness k_m (N/m) over one driver revolution, uniform in
+    angle; ``pair_tables`` (optional, one row per tooth pair of the driver):
+    each pair's stiffness on the same grid, summing to ``table``, for the
+    diagnostics of the force per pair. ``phase`` names the driver's nominal
+    phase. ``whirl`` (m): amplitude of the excitation ``e = whirl cos(phase)``.
+    """
+
+    name: str
+    driver: str
+    driven: str
+    phase: str
+    base_radius_driver: float
+    base_radius_driven: float
+    line_of_action: tuple[float, float]
+    sense: float
+    damping: float
+    table: np.ndarray
+    pair_tables: np.ndarray | None = None
+    whirl: float = 0.0
+    phase_speed: float = 0.0
+    channels: bool = True
+
+    def bodies(self) -> tuple[str, ...]:
+        return (self.driver, self.driven)
+
+    def parameters(self) -> dict[str, float]:
+        return {
+            "nx": self.line_of_action[0],
+            "ny": self.line_of_action[1],
+            "lever_driver": self.sense * self.base_radius_driver,
+            "lever_driven": self.sense * self.base_radius_driven,
+            "sense": self.sense,
+            "damping": self.damping,
+            "whirl": self.whirl,
+            "whirl_rate": -self.whirl * self.phase_speed,
+        }
+
+    def emit(self, out: Emitter) -> None:
+        p, g = self.driver, self.driven
+        nx, ny = out.param("nx"), out.param("ny")
+        lp, lg = out.param("lever_driver"), out.param("lever_driven")
+        e, de = out.var("e"), out.var("de")
+        delta, rate, k, f = out.var("delta"), out.var("rate"), out.var("k"), out.var("f")
+        out.line(f"{e} = {out.param('whirl')} * {out.cos_phase(self.phase)}")
+        out.line(f"{de} = {out.param('whirl_rate')} * {out.sin_phase(self.phase)}")
+        out.line(
+            f"{delta} = mesh_deflection({out.pos(g, 'x')} - {out.pos(p, 'x')}, "
+            f"{out.pos(g, 'y')} - {out.pos(p, 'y')}, {out.pos(p, 'rotation')}, "
+            f"{out.pos(g, 'rotation')}, {nx}, {ny}, {lp}, {lg}, {e})"
+        )
+        out.line(
+            f"{rate} = mesh_deflection({out.vel(g, 'x')} - {out.vel(p, 'x')}, "
+            f"{out.vel(g, 'y')} - {out.vel(p, 'y')}, {out.vel(p, 'rotation')}, "
+            f"{out.vel(g, 'rotation')}, {nx}, {ny}, {lp}, {lg}, {de})"
+        )
+        out.line(
+            f"{k} = table_lookup({out.table()}, {out.phase(self.phase)} + {out.param('sense')} "
+            f"* {out.pos(p, 'rotation')})"
+        )
+        out.line(f"{f} = mesh_contact_force({delta}, {rate}, {k}, {out.param('damping')})")
+        out.force(p, "x", f"+{f} * {nx}")
+        out.force(p, "y", f"+{f} * {ny}")
+        out.force(p, "rotation", f"-{f} * {lp}")
+        out.force(g, "x", f"-{f} * {nx}")
+        out.force(g, "y", f"-{f} * {ny}")
+        out.force(g, "rotation", f"-{f} * {lg}")
+        if self.channels:
+            out.channel(f"{self.name}.force", f)
+            out.channel(f"{self.name}.stiffness", k)
+            out.channel(f"{self.name}.transmission_error", delta)
+
+    def pair_forces(self, force: np.ndarray, driver_angle: np.ndarray) -> np.ndarray:
+        """Force carried by each tooth pair (N), ``(n, pairs)``, from the mesh force
+        and the driver angle of each row: all pairs share the one deflection, so
+        each carries ``F k_i / k_m`` (the law above applied pair by pair)."""
+        if self.pair_tables is None:
+            raise ValueError(f"mesh {self.name!r} has no per-pair tables")
+        n = self.table.shape[0]
+        pos = np.mod(np.asarray(driver_angle, dtype=float), TWO_PI) / TWO_PI * n
+        i = np.floor(pos).astype(np.int64) % n
+        frac = pos - np.floor(pos)
+        j = (i + 1) % n
+        k_pairs = self.pair_tables[:, i] + frac * (self.pair_tables[:, j] - self.pair_tables[:, i])
+        k_total = self.table[i] + frac * (self.table[j] - self.table[i])
+        share = np.divide(k_pairs, k_total, out=np.zeros_like(k_pairs), where=k_total > 0)
+        return (share * np.asarray(force, dtype=float)).T
