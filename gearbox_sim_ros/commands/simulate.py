@@ -11,6 +11,7 @@ import time
 import numpy as np
 
 from ..model import GearboxSimulator, SimulationChunk
+from ..model.drivetrain import studied_pinion_torque
 from ._options import add_model_options, config_from_args
 
 
@@ -18,7 +19,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
         "simulate",
         help="simulate the gearbox and save the signals (.npz)",
-        description="Simulate DURATION seconds of the 18-DOF model and write all output "
+        description="Simulate DURATION seconds of the model (the paper's 18-DOF gearbox, or "
+        "the gear train of --config, e.g. config/test_rig.yaml) and write all output "
         "channels with their sample rate to an .npz file numpy reads.",
     )
     add_model_options(parser)
@@ -43,7 +45,7 @@ def summary(sim: GearboxSimulator, chunk: SimulationChunk, elapsed: float) -> di
         "samples": chunk.n_samples,
         "rms": rms,
         "mean_mesh_force_n": float(chunk.mesh_force.mean()),
-        "static_mesh_force_n": config.operating.load_torque / sim.geometry.base_radius1,
+        "static_mesh_force_n": studied_pinion_torque(config) / sim.geometry.base_radius1,
         "characteristic_frequencies_hz": sim.characteristic_frequencies(),
         "operating": dataclasses.asdict(config.operating),
         "fault": dataclasses.asdict(config.fault),

@@ -71,6 +71,15 @@ class Train:
         return [f"shaft{j + 1}" for j in range(len(self.stages) + 1)]
 
 
+def studied_pinion_torque(config: GearboxConfig) -> float:
+    """Torque (N m) on the studied pinion: the motor torque through the upstream stages."""
+    torque = config.operating.load_torque
+    for stage in config.upstream_stages:
+        geometry = GearPairGeometry.from_config(stage)
+        torque = torque * geometry.base_radius2 / geometry.base_radius1
+    return torque
+
+
 def mesh_models(config: GearboxConfig) -> list[MeshStiffness]:
     """The stiffness model of each stage (cached per pair and material)."""
     return [MeshStiffness.from_pair(s, config.material) for s in (*config.upstream_stages,
@@ -110,9 +119,8 @@ def describe(config: GearboxConfig, tables: list[StiffnessTable]) -> ModelDescri
     # --- elements
     elements: list = []
     crack = CrackStiffness.from_config(
-        config, train.geometries[studied].base_radius1,
-        pinion_torque=config.operating.load_torque * train.speeds[0] / train.speeds[studied],
-    )  # fmt: skip
+        config, train.geometries[studied].base_radius1, studied_pinion_torque(config)
+    )
     for j, (pair, geo) in enumerate(zip(stages, train.geometries, strict=True)):
         j1, j2 = pair.pinion.inertia, pair.gear.inertia
         rb1, rb2 = geo.base_radius1, geo.base_radius2

@@ -230,12 +230,15 @@ def characteristic_frequencies(
         Gear teeth and bearing geometry (``config.bearing``: balls ``n``, ball
         diameter ``d``, pitch diameter ``D``, contact angle ``phi``).
     speed_rpm : float, optional
-        Pinion (shaft 1) speed (rpm); default ``config.operating.speed_rpm``.
+        Motor (first shaft) speed (rpm); default ``config.operating.speed_rpm``.
+        Without ``config.upstream_stages`` that is the pinion's speed.
 
     Returns
     -------
     dict
-        ``f_r1``, ``f_r2`` (shaft speeds), ``gmf``, ``gmf_2x``, ``gmf_3x`` and, for
+        ``f_r1``, ``f_r2`` (the studied pair's shaft speeds), ``gmf``, ``gmf_2x``,
+        ``gmf_3x``; with upstream stages also ``train_shaft{k}`` (every shaft's
+        speed, motor shaft first) and ``train_stage{k}_gmf``; and, for
         ``j`` = 1, 2, ``shaft{j}_bpfo``, ``shaft{j}_bpfi``, ``shaft{j}_ftf``,
         ``shaft{j}_bsf``. Outer race fixed, inner race turning with the shaft
         (Harris & Kotzalas 2007):
@@ -250,10 +253,23 @@ def characteristic_frequencies(
     """
     rpm = config.operating.speed_rpm if speed_rpm is None else float(speed_rpm)
     n1, n2 = config.gears.pinion.teeth, config.gears.gear.teeth
-    f1 = rpm / 60.0
+    # with stages before the studied pair, the motor speed reaches its pinion reduced
+    motor = rpm / 60.0
+    upstream: dict[str, float] = {}
+    f1 = motor
+    for j, stage in enumerate(config.upstream_stages):
+        upstream[f"train_shaft{j + 1}"] = f1
+        upstream[f"train_stage{j + 1}_gmf"] = stage.pinion.teeth * f1
+        f1 = f1 * stage.pinion.teeth / stage.gear.teeth
     f2 = f1 * n1 / n2
     gmf = n1 * f1
     out = {"f_r1": f1, "f_r2": f2, "gmf": gmf, "gmf_2x": 2.0 * gmf, "gmf_3x": 3.0 * gmf}
+    if upstream:
+        stages = len(config.upstream_stages)
+        upstream[f"train_shaft{stages + 1}"] = f1
+        upstream[f"train_stage{stages + 1}_gmf"] = gmf
+        upstream[f"train_shaft{stages + 2}"] = f2
+        out.update(upstream)
     br = config.bearing
     ratio = br.ball_diameter / br.pitch_diameter * math.cos(math.radians(br.contact_angle_deg))
     for j, f in ((1, f1), (2, f2)):
