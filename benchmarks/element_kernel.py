@@ -37,7 +37,7 @@ def main() -> int:
 
     config = GearboxConfig()
     sim = GearboxSimulator(config)
-    start = sim.state
+    start = sim.checkpoint()
     sig = config.signal
     n = round(0.1 * sig.sample_rate)
 
@@ -65,7 +65,7 @@ def main() -> int:
 
     run_frozen()  # compile / load both before timing
     sim.advance(n)
-    sim.state = start
+    sim.restore(start)
     y_old[:] = start.y
     phases_old[:3] = start.phases
     pos_old[0] = start.history_pos

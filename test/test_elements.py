@@ -58,13 +58,13 @@ def test_a_restored_state_continues_bit_for_bit(tmp_path):
     config = config.replace(signal=dataclasses.replace(config.signal, noise_std=0.05, seed=3))
     whole = GearboxSimulator(config, warmup=0.01)
     first = whole.advance(1500)
-    saved = whole.state
+    saved = whole.checkpoint()
     saved.save(tmp_path / "checkpoint.npz")
     rest = whole.advance(2500, record_states=True)
 
     # another simulator, another warm-up: the file alone decides where it continues
     other = GearboxSimulator(config, warmup=0.03)
-    other.state = SimulatorState.load(tmp_path / "checkpoint.npz")
+    other.restore(SimulatorState.load(tmp_path / "checkpoint.npz"))
     assert other.sample_index == first.n_samples
     again = other.advance(2500, record_states=True)
     for name, values in rest.channels().items():
@@ -75,7 +75,7 @@ def test_a_restored_state_continues_bit_for_bit(tmp_path):
 
 def test_state_is_a_copy():
     sim = GearboxSimulator(GearboxConfig(), warmup=0.005)
-    state = sim.state
+    state = sim.checkpoint()
     before = state.y.copy()
     sim.advance(100)
     np.testing.assert_array_equal(state.y, before)  # advancing did not touch the copy
@@ -88,18 +88,18 @@ def test_a_state_of_another_topology_is_refused():
     paper = GearboxSimulator(GearboxConfig(), warmup=0.0)
     rig = GearboxSimulator(load_config(REPO / "config" / "test_rig.yaml"), warmup=0.0)
     with pytest.raises(ValueError, match="topology"):
-        paper.state = rig.state
+        paper.restore(rig.checkpoint())
 
 
 def test_fault_response_starts_from_the_same_state():
     """Healthy and spalled from one state: identical until the spalled tooth first
     meshes, then apart; the healthy half equals a plain run from that state."""
     sim = GearboxSimulator(GearboxConfig(), warmup=0.02)
-    start = sim.state
+    start = sim.checkpoint()
     healthy, spalled = fault_response(sim, 0.06, spall=PAPER_SPALL)
     assert sim.config.fault.spall == PAPER_SPALL
     plain = GearboxSimulator(GearboxConfig(), warmup=0.0)
-    plain.state = start
+    plain.restore(start)
     np.testing.assert_array_equal(plain.run(0.06).accel, healthy.accel)
     response = spalled.accel[:, 0] - healthy.accel[:, 0]
     differs = np.flatnonzero(response != 0.0)

@@ -66,7 +66,7 @@ def reference_comparison(span: float) -> dict[str, float]:
     from scipy.integrate import solve_ivp
 
     sim = GearboxSimulator(GearboxConfig().with_spall(length=2e-3, width=20e-3, depth=1e-3))
-    y0 = sim.state.y
+    y0 = sim.state
 
     def fun(t: float, y: np.ndarray) -> np.ndarray:
         return sim.derivative(y, t)

@@ -8,7 +8,7 @@ Public interface::
     sim.update(spall=SpallFault(length=2e-3, width=20e-3, depth=1e-3))  # from the next chunk
     table = mesh_stiffness_table(config)          # stiffness over one pinion revolution
     freqs = characteristic_frequencies(config)    # Hz
-    state = sim.state; ...; sim.state = state      # checkpoint / restore (exact)
+    state = sim.checkpoint(); ...; sim.restore(state)   # exact checkpoint / restore
     sim.description                                # the model as bodies, elements, sensors
 
 How the model is assembled (description -> generated kernel): see

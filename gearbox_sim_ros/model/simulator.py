@@ -106,8 +106,8 @@ def design_decimation_filter(steps_per_sample: int) -> np.ndarray:
 class SimulatorState:
     """Everything a simulator carries from one sample to the next (scipy's ``zi``/``zf``).
 
-    Take it with ``sim.state`` (a copy), put it back with ``sim.state = s``; a
-    restored simulator continues exactly, bit for bit, as the one it was
+    Take it with ``sim.checkpoint()`` (a copy), put it back with
+    ``sim.restore(s)``; a restored simulator continues exactly, bit for bit, as the one it was
     taken from (with the same configuration). Run the same state with and
     without a fault to see what the fault alone does (:func:`fault_response`).
     """
@@ -217,16 +217,21 @@ class GearboxSimulator:
     # ------------------------------------------------------------ state
 
     @property
-    def state(self) -> SimulatorState:
-        """A copy of the state now; assign one to continue from it."""
+    def state(self) -> np.ndarray:
+        """Copy of the integrator state now: positions, then velocities, in the
+        description's state order (``description.layout.names()``)."""
+        return self._y.copy()
+
+    def checkpoint(self) -> SimulatorState:
+        """Everything this simulator carries forward, as a copy (scipy's ``zf``)."""
         return SimulatorState(
             self._y.copy(), self._phases.copy(), self._history.copy(),
             int(self._history_pos[0]), self._sample_index, self._tacho_previous_angle,
             copy.deepcopy(self._rng.bit_generator.state), self._kernel.topology,
         )  # fmt: skip
 
-    @state.setter
-    def state(self, state: SimulatorState) -> None:
+    def restore(self, state: SimulatorState) -> None:
+        """Continue from ``state`` (scipy's ``zi``); it is copied, not kept."""
         if state.topology != self._kernel.topology or state.y.shape != self._y.shape:
             raise ValueError("this state belongs to a model of another topology")
         self._y = state.y.astype(np.float64, copy=True)
@@ -466,9 +471,9 @@ def fault_response(
     Their difference is what the fault alone does (the "fault response"). The
     simulator is left after the faulty run, with the fault in effect.
     """
-    start = sim.state
+    start = sim.checkpoint()
     healthy = sim.run(duration)
-    sim.state = start
+    sim.restore(start)
     sim.update(spall=spall, crack=crack)
     faulty = sim.run(duration)
     return healthy, faulty

@@ -145,12 +145,14 @@ def fault_signals(healthy: CaseResult, faulty: CaseResult, label: str, out: Path
     ax.plot(t[show] * 1e3, xf[show], ls="--", **faulty_style)
     ax.set(xlabel="time (ms)", ylabel="acceleration (m/s²)", title="waveform (first 0.2 s)")
     ax = axes[0, 1]
-    diff = xf - xh
-    ax.plot(t[show] * 1e3, diff[show], color="tab:purple", lw=0.8)
-    for k in range(int(0.2 * f_r1) + 1):
+    # the faulty and the healthy gearbox run from one state (studies.run_case)
+    diff = faulty.arrays["response"]
+    t_diff = np.arange(diff.size) / fs
+    ax.plot(t_diff * 1e3, diff, color="tab:purple", lw=0.8)
+    for k in range(int(t_diff[-1] * f_r1) + 1):
         ax.axvline(k / f_r1 * 1e3, color="grey", lw=0.6, ls=":")
-    ax.set(xlabel="time (ms)", ylabel="acceleration (m/s²)",
-           title=f"fault response = {label} − healthy (dotted: every 1/f_r1 = "
+    ax.set(xlabel="time (ms) from the fault's onset", ylabel="acceleration (m/s²)",
+           title=f"fault response = {label} − healthy, same start (dotted: every 1/f_r1 = "
                  f"{1e3 / f_r1:.0f} ms)")  # fmt: skip
     fh, ah = analysis.amplitude_spectrum(xh, fs)
     ff, af = analysis.amplitude_spectrum(xf, fs)

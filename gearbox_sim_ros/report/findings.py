@@ -312,7 +312,7 @@ def fig9(healthy: CaseResult, spalled: CaseResult, budget_text: str) -> Finding:
     fs, f_r1, gmf = spalled.metrics["fs"], spalled.metrics["f_r1"], spalled.metrics["gmf"]
     xh = healthy.arrays["accel"][:, studies.CHANNEL].astype(float)
     xs = spalled.arrays["accel"][:, studies.CHANNEL].astype(float)
-    diff = xs - xh
+    diff = spalled.arrays["response"]  # spalled - healthy from one state (studies.run_case)
     per_rev = int(round(fs / f_r1))
     peaks = [int(np.argmax(np.abs(diff[i * per_rev:(i + 1) * per_rev]))) + i * per_rev
              for i in range(diff.size // per_rev)]  # fmt: skip

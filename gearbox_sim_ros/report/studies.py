@@ -33,8 +33,8 @@ import numpy as np
 
 from .. import analysis
 from ..model import bearings
-from ..model.config import GearboxConfig
-from ..model.simulator import GearboxSimulator
+from ..model.config import FaultConfig, GearboxConfig
+from ..model.simulator import GearboxSimulator, fault_response
 from ..model.stiffness import MeshStiffness, spall_pocket
 
 #: the paper's spall (section III.E): sizes in m
@@ -45,6 +45,8 @@ PAPER_CRACK_DEG = 60.0
 WARMUP = 0.2
 #: sidebands read around GMF (pairs)
 N_SIDEBANDS = 6
+#: span of the fault response (s), what Figs 9 and 10 show
+RESPONSE_WINDOW = 0.2
 CHANNEL = 0  # sensor1_x
 CHANNEL_NAME = "sensor1_x"
 
@@ -55,7 +57,9 @@ class Case:
 
     ``keep`` names the arrays to return besides the indicators: ``"signal"``
     (accelerations and mesh channels), ``"balls"`` (ball loads of both
-    bearings over ``ball_window`` s).
+    bearings over ``ball_window`` s), ``"response"`` (the fault response over
+    :data:`RESPONSE_WINDOW`: the faulty minus the healthy gearbox run from one
+    and the same healthy steady state, so the difference is the fault's alone).
     """
 
     key: str
@@ -175,6 +179,12 @@ def run_case(case: Case) -> CaseResult:
             table_angle=table.angle,
             table_stiffness=table.stiffness,
         )
+    if "response" in case.keep:
+        healthy_config = config.replace(fault=FaultConfig())
+        base = GearboxSimulator(healthy_config, warmup=WARMUP)
+        fault = config.fault
+        before, after = fault_response(base, RESPONSE_WINDOW, spall=fault.spall, crack=fault.crack)
+        arrays["response"] = after.accel[:, CHANNEL] - before.accel[:, CHANNEL]
     if "balls" in case.keep:
         # a second simulator: states are only needed over a short window
         sim_b = GearboxSimulator(config, warmup=WARMUP)
@@ -271,8 +281,8 @@ def build_cases(plan: StudyPlan) -> list[Case]:
     d = plan.duration
     cases = [
         Case("healthy", d, keep=("signal", "balls")),
-        dataclasses.replace(spall_case("spall", d), keep=("signal",)),
-        Case("crack", d, crack_angle_deg=PAPER_CRACK_DEG, keep=("signal",)),
+        dataclasses.replace(spall_case("spall", d), keep=("signal", "response")),
+        Case("crack", d, crack_angle_deg=PAPER_CRACK_DEG, keep=("signal", "response")),
     ]
     cases += [spall_case(_length_key(v), d, length=v) for v in plan.lengths]
     cases += [spall_case(_width_key(v), d, width=v) for v in plan.widths]
