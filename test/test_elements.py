@@ -25,6 +25,7 @@ from gearbox_sim_ros.model import (
 from gearbox_sim_ros.model.assemble import cache_directory
 from gearbox_sim_ros.model.drivetrain import studied_pinion_torque
 from gearbox_sim_ros.model.elements import SpringDamper
+from gearbox_sim_ros.model.linearise import stiffest_mode
 
 DATA = Path(__file__).parent / "data"
 REPO = Path(__file__).resolve().parent.parent
@@ -204,3 +205,23 @@ def test_rig_crack_raises_the_second_shaft_line_in_the_envelope(rig_runs):
     assert _line_ratio(f_c, a_c, 11.79, 4.0) > 50.0
     line = np.abs(f_h - 11.79) <= 0.6
     assert a_c[line].max() > 10.0 * a_h[line].max()
+
+
+def test_rig_linearisation_bounds_its_own_stiffest_mode(rig_runs):
+    """The elements' linearisations (which set the integration step) give the
+    stiffest mode of the rig's own right-hand side (its Jacobian at the running
+    state), from above and within 1 %."""
+    sim, _, _ = rig_runs
+    y0 = sim.state
+    n = y0.size
+    jac = np.empty((n, n))
+    for i in range(n):
+        h = 1e-9 if i < n // 2 else 1e-6
+        up, down = y0.copy(), y0.copy()
+        up[i] += h
+        down[i] -= h
+        jac[:, i] = (sim.derivative(up) - sim.derivative(down)) / (2 * h)
+    own = np.abs(np.linalg.eigvals(jac)).max()
+    estimate = stiffest_mode(sim.description)
+    assert own / (2 * np.pi) == pytest.approx(16.1e3, rel=0.01)  # the sensor resonators
+    assert own <= estimate <= 1.01 * own

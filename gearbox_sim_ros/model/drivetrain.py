@@ -25,8 +25,8 @@ import math
 from dataclasses import dataclass
 
 from .bodies import Body
-from .config import GearboxConfig, GearPairConfig
-from .description import ModelDescription, Phase, Sensor, Tacho
+from .config import GearboxConfig, GearPairConfig, OperatingPoint
+from .description import GRAVITY, ModelDescription, Phase, Sensor, Tacho
 from .elements import BallBearing, Brake, CrackedShaft, GearMesh, Motor, SpringDamper
 from .elements.ball_bearing import cage_ratio
 from .geometry import GearPairGeometry
@@ -151,11 +151,22 @@ def describe(config: GearboxConfig, tables: list[StiffnessTable]) -> ModelDescri
         else:
             elements.append(SpringDamper(f"shaft{n}", name, f"race{n}", k_shaft,
                                          config.shaft.damping))  # fmt: skip
+    # what each bearing may carry at most, for the linearisation that sets the
+    # step: the largest accepted torque's mesh force (so the step does not depend
+    # on the live load) plus the weight of its shaft's body and race
+    max_torque = OperatingPoint.__dataclass_fields__["load_torque"].metadata["limit"].high
+    mesh_bound = []
+    for geo in train.geometries:
+        mesh_bound.append(max_torque / geo.base_radius1)
+        max_torque = max_torque * geo.base_radius2 / geo.base_radius1
     for j in range(n_shafts):
         n = j + 1
+        meshes_here = [mesh_bound[i] for i in (j - 1, j) if 0 <= i < len(stages)]
+        weight = (bodies[j].mass + sup.inner_race_mass) * GRAVITY
         elements.append(BallBearing(
             f"bearing{n}", f"race{n}", f"housing{n}", f"cage{n}", br.balls,
             br.contact_stiffness, br.contact_damping, br.radial_clearance,
+            radial_load_bound=sum(meshes_here) + weight,
         ))  # fmt: skip
     for j in range(n_shafts):
         n = j + 1

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numba as nb
 import numpy as np
 
+from ..bodies import DofLayout
 from .base import LAW_OPTIONS, Emitter
 
 
@@ -104,12 +105,31 @@ class BallBearing:
     stiffness: float
     damping: float
     clearance: float
+    #: radial load (N) the linearisation assumes: an upper bound of what it carries
+    radial_load_bound: float = 0.0
 
     def bodies(self) -> tuple[str, ...]:
         return (self.inner, self.outer)
 
     def parameters(self) -> dict[str, float]:
         return {"stiffness": self.stiffness, "damping": self.damping, "clearance": self.clearance}
+
+    def linear_terms(self, layout: DofLayout) -> list[tuple[np.ndarray, float, float]]:
+        """``(u, k, c)`` per axis, at its stiffest under ``radial_load_bound``.
+
+        Hertz ``F = K delta^1.5`` has the slope ``1.5 K^(2/3) F^(1/3)``; taken for
+        every ball at the Stribeck maximum ball load ``5 F_r / Z``, with
+        ``sum cos^2 = Z / 2`` per axis (an upper bound of the bearing's stiffness).
+        """
+        ball_load = 5.0 * self.radial_load_bound / self.balls
+        k_ball = 1.5 * self.stiffness ** (2.0 / 3.0) * ball_load ** (1.0 / 3.0)
+        terms = []
+        for q in ("x", "y"):
+            u = np.zeros(layout.n_dof)
+            u[layout.index(self.inner, q)] = 1.0
+            u[layout.index(self.outer, q)] = -1.0
+            terms.append((u, 0.5 * self.balls * k_ball, 0.5 * self.balls * self.damping))
+        return terms
 
     def ball_offsets(self) -> np.ndarray:
         return 2.0 * np.pi * np.arange(self.balls) / self.balls

@@ -22,6 +22,8 @@ from typing import Protocol
 
 import numpy as np
 
+from ..bodies import DofLayout
+
 #: numba options of every law: inlined into the kernel by numba itself, so the
 #: kernel's machine code depends on source only, never on what numba's cache held
 LAW_OPTIONS = dict(cache=True, fastmath=True, error_model="numpy", inline="always")
@@ -59,6 +61,11 @@ class Element(Protocol):
 
     def emit(self, out: Emitter) -> None:
         """Write its force law into the kernel through ``out``."""
+        ...
+
+    def linear_terms(self, layout: DofLayout) -> list[tuple[np.ndarray, float, float]]:
+        """Its linearisation at its stiffest: ``(u, k, c)`` terms, each adding
+        ``k u u^T`` and ``c u u^T`` to the stiffness and damping matrices."""
         ...
 
 

@@ -22,7 +22,9 @@ import math
 from dataclasses import dataclass
 
 import numba as nb
+import numpy as np
 
+from ..bodies import DofLayout
 from .base import LAW_OPTIONS, Emitter
 
 
@@ -60,6 +62,16 @@ class CrackedShaft:
             "cos_theta": math.cos(self.initial_angle),
             "sin_theta": math.sin(self.initial_angle),
         }
+
+    def linear_terms(self, layout: DofLayout) -> list[tuple[np.ndarray, float, float]]:
+        """``(u, k, c)`` in x and y, uncracked (the stiffest the shaft gets)."""
+        terms = []
+        for q in ("x", "y"):
+            u = np.zeros(layout.n_dof)
+            u[layout.index(self.gear, q)] = 1.0
+            u[layout.index(self.race, q)] = -1.0
+            terms.append((u, self.stiffness, self.damping))
+        return terms
 
     def emit(self, out: Emitter) -> None:
         f = out.var("open")

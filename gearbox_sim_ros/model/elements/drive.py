@@ -14,6 +14,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
+from ..bodies import DofLayout
 from .base import Emitter
 
 
@@ -32,6 +35,12 @@ class Motor:
 
     def parameters(self) -> dict[str, float]:
         return {"torque": self.sense * self.torque, "speed_slope": self.speed_slope}
+
+    def linear_terms(self, layout: DofLayout) -> list[tuple[np.ndarray, float, float]]:
+        """The speed-torque slope is a damper on the rotation."""
+        u = np.zeros(layout.n_dof)
+        u[layout.index(self.body, "rotation")] = 1.0
+        return [(u, 0.0, self.speed_slope)]
 
     def emit(self, out: Emitter) -> None:
         out.force(
@@ -55,6 +64,9 @@ class Brake:
 
     def parameters(self) -> dict[str, float]:
         return {"torque": -self.sense * self.torque}
+
+    def linear_terms(self, layout: DofLayout) -> list[tuple[np.ndarray, float, float]]:
+        return []  # a constant torque
 
     def emit(self, out: Emitter) -> None:
         out.force(self.body, "rotation", f"+{out.param('torque')}")

@@ -28,6 +28,7 @@ from dataclasses import dataclass
 import numba as nb
 import numpy as np
 
+from ..bodies import DofLayout
 from .base import LAW_OPTIONS, Emitter
 
 TWO_PI = 2.0 * math.pi
@@ -113,6 +114,18 @@ class GearMesh:
             "whirl": self.whirl,
             "whirl_rate": -self.whirl * self.phase_speed,
         }
+
+    def linear_terms(self, layout: DofLayout) -> list[tuple[np.ndarray, float, float]]:
+        """``(u, k, c)`` along the transmission error, at the table's largest stiffness."""
+        u = np.zeros(layout.n_dof)
+        nx, ny = self.line_of_action
+        u[layout.index(self.driven, "x")] += nx
+        u[layout.index(self.driven, "y")] += ny
+        u[layout.index(self.driver, "x")] -= nx
+        u[layout.index(self.driver, "y")] -= ny
+        u[layout.index(self.driver, "rotation")] += self.sense * self.base_radius_driver
+        u[layout.index(self.driven, "rotation")] += self.sense * self.base_radius_driven
+        return [(u, float(np.max(self.table)), self.damping)]
 
     def emit(self, out: Emitter) -> None:
         p, g = self.driver, self.driven

@@ -17,7 +17,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numba as nb
+import numpy as np
 
+from ..bodies import DofLayout
 from .base import LAW_OPTIONS, Emitter
 
 
@@ -46,6 +48,18 @@ class SpringDamper:
 
     def parameters(self) -> dict[str, float]:
         return {"stiffness": self.stiffness, "damping": self.damping}
+
+    def linear_terms(self, layout: DofLayout) -> list[tuple[np.ndarray, float, float]]:
+        """``(u, k, c)`` per coordinate: the element adds ``k u u^T`` and ``c u u^T``
+        to the linearised stiffness and damping matrices."""
+        terms = []
+        for q in self.coordinates:
+            u = np.zeros(layout.n_dof)
+            u[layout.index(self.a, q)] = 1.0
+            if self.b is not None:
+                u[layout.index(self.b, q)] = -1.0
+            terms.append((u, self.stiffness, self.damping))
+        return terms
 
     def emit(self, out: Emitter) -> None:
         k, c = out.param("stiffness"), out.param("damping")
