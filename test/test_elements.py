@@ -225,3 +225,23 @@ def test_rig_linearisation_bounds_its_own_stiffest_mode(rig_runs):
     estimate = stiffest_mode(sim.description)
     assert own / (2 * np.pi) == pytest.approx(16.1e3, rel=0.01)  # the sensor resonators
     assert own <= estimate <= 1.01 * own
+
+
+def test_simulate_command_runs_the_rig(tmp_path, capsys):
+    import json
+
+    from gearbox_sim_ros import cli
+
+    out = tmp_path / "rig.npz"
+    code = cli.main(["simulate", "--config", str(REPO / "config" / "test_rig.yaml"),
+                     "--duration", "0.2", "--out", str(out), "--json"])  # fmt: skip
+    assert code == 0
+    summary = json.loads(capsys.readouterr().out)
+    freqs = summary["characteristic_frequencies_hz"]
+    assert freqs["train_stage1_gmf"] == pytest.approx(460.0)
+    assert freqs["gmf"] == pytest.approx(294.87, abs=0.01)
+    assert summary["operating"]["speed_rpm"] == 1200.0
+    assert summary["mean_mesh_force_n"] == pytest.approx(summary["static_mesh_force_n"], rel=1e-3)
+    with np.load(out) as saved:
+        assert saved["sensor1_x"].shape == (round(0.2 * 51200),)
+        assert "upstream_stages" in str(saved["config_yaml"])
