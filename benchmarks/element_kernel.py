@@ -81,7 +81,8 @@ def main() -> int:
                     a_old = run_frozen()
                 else:
                     # the kernel call alone, as for the frozen one (advance() adds
-                    # the same tacho and copying work to either)
+                    # the same tacho and copying work to either); it includes the
+                    # divergence guard, which the frozen kernel does not have
                     a_new = sim._integrate(n, False)[0][:, :4].copy()
             elapsed = (time.process_time() - t0) / (args.chunks * 0.1)
             (old_times if which == "frozen" else new_times).append(elapsed)

@@ -101,6 +101,7 @@ class _Writer:
         self.lines: list[str] = []
         self.forces: dict[int, list[str]] = {i: [] for i in range(self.n)}
         self.channels: list[tuple[str, str]] = []
+        self.guards: list[tuple[str, str]] = []
         self.phase_values: set[int] = set()
         self.n_tables = 0
         self.n_balls = 0
@@ -152,6 +153,11 @@ class _Writer:
 
     def channel(self, name: str, expression: str) -> None:
         self.channels.append((name, expression))
+
+    def guard(self, name: str, expression: str) -> None:
+        """A displacement (m, an expression on ``y`` and ``p`` only) the divergence
+        guard bounds; ``name`` is what the error message calls it."""
+        self.guards.append((f"{self._element.name} {name}", expression))
 
 
 def _rhs_source(d: ModelDescription, params: ParameterLayout) -> tuple[str, _Writer]:
@@ -221,13 +227,18 @@ _STEPPER = '''
 
 @nb.njit(cache=True, fastmath=True, error_model="numpy")
 def advance(y, phases, p, tables, ball_cos, ball_sin, dt, steps_per_sample, n_samples,
-            fir, history, history_pos, out, states):
+            fir, history, history_pos, out, states, bound):
     """Advance n_samples output samples with classical RK4 (see model/assemble.py).
 
     history: (2 L, N_RAW) double-written ring of the raw channels at the internal
     rate; each output sample is the FIR fir (L taps) over its last L entries, once
     every steps_per_sample steps. y, phases, history, history_pos are updated in
     place. states: (n_samples, N_STATE + N_PHASES) or empty.
+
+    Returns -1, or the first sample after which the divergence guard fired: a
+    state that is not finite, or a guarded displacement (see guard_values)
+    beyond bound (m). It stops there; y, phases, history and out are then
+    garbage and the caller restores its own copy.
     """
     n_taps = fir.shape[0]
     stages = np.empty((4, N_STATE))
@@ -249,6 +260,11 @@ def advance(y, phases, p, tables, ball_cos, ball_sin, dt, steps_per_sample, n_sa
         inc_full[2 * k + 1] = math.sin(omega[k] * dt)
     pos = history_pos[0]
     record = states.shape[0] > 0
+    # the guard tests the exponent bits: with fastmath the compiler may assume
+    # every float is finite and fold math.isfinite (or x != x) away
+    y_bits = y.view(np.int64)
+    exponent = np.int64(0x7FF0000000000000)
+    status = -1
     for sample in range(n_samples):
         for _ in range(steps_per_sample):
             for k in range(N_PHASES):
@@ -311,7 +327,27 @@ $PHASE_VALUES
                 states[sample, i] = y[i]
             for k in range(N_PHASES):
                 states[sample, N_STATE + k] = phases[k]
+        # divergence guard, once per output sample (the state of its last step)
+        non_finite = 0
+        for i in range(N_STATE):
+            non_finite |= (y_bits[i] & exponent) == exponent
+        if non_finite:
+            status = sample
+            break
+        worst = 0.0
+$GUARD
+        if worst > bound:
+            status = sample
+            break
     history_pos[0] = pos
+    return status
+
+
+def guard_values(y, p):
+    """Every displacement the guard bounds (m), by name, at state y (for messages)."""
+    return [
+$GUARD_NAMED
+    ]
 '''
 
 
@@ -337,6 +373,13 @@ def generate_source(description: ModelDescription) -> tuple[str, dict]:
         TACHO_PHASE=d.phase_index(d.tacho.phase),
         TACHO_SENSE=repr(float(d.tacho.sense)),
         TACHO_ROTATION=d.layout.index(d.tacho.body, "rotation"),
+    )
+    values["GUARD"] = "\n".join(
+        f"        worst = max(worst, abs({expression}))  # {name}"
+        for name, expression in writer.guards
+    )
+    values["GUARD_NAMED"] = "\n".join(
+        f"        ({name!r}, {expression})," for name, expression in writer.guards
     )
     source = Template(_HEADER).substitute(values) + Template(_STEPPER).substitute(values)
     facts = {

@@ -109,7 +109,8 @@ class ModelDescription:
             "elements": [
                 [type(e).__name__, e.name, list(e.bodies()), list(e.parameters()),
                  getattr(e, "balls", None), getattr(e, "channels", None),
-                 getattr(e, "phase", None), getattr(e, "cage", None)]
+                 getattr(e, "phase", None), getattr(e, "cage", None),
+                 getattr(e, "guarded", None)]
                 for e in self.elements
             ],  # fmt: skip
             "sensors": [[s.channel, s.body, s.coordinate] for s in self.sensors],

@@ -150,7 +150,7 @@ def describe(config: GearboxConfig, tables: list[StiffnessTable]) -> ModelDescri
             ))  # fmt: skip
         else:
             elements.append(SpringDamper(f"shaft{n}", name, f"race{n}", k_shaft,
-                                         config.shaft.damping))  # fmt: skip
+                                         config.shaft.damping, guarded=True))  # fmt: skip
     # what each bearing may carry at most, for the linearisation that sets the
     # step: the largest accepted torque's mesh force (so the step does not depend
     # on the live load) plus the weight of its shaft's body and race

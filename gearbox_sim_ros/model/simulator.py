@@ -41,11 +41,56 @@ from .elements import BallBearing, GearMesh
 from .geometry import GearPairGeometry, characteristic_frequencies
 from .stiffness import StiffnessTable
 
-__all__ = ["ACCEL_CHANNELS", "SPEED_TIME_CONSTANT", "GearboxSimulator", "SimulatorState"]
+__all__ = [
+    "ACCEL_CHANNELS",
+    "SPEED_TIME_CONSTANT",
+    "DivergenceError",
+    "GearboxSimulator",
+    "SimulationError",
+    "SimulatorState",
+]
 
 MESH_CHANNELS = ("mesh_force", "mesh_stiffness", "transmission_error")
 MESH_UNITS = ("N", "N/m", "m")
 FIR_STOPBAND_DB = 80.0
+#: transmission errors, shaft and bearing deflections beyond this end a run (m)
+DISPLACEMENT_BOUND = 1e-3
+
+
+class SimulationError(RuntimeError):
+    """The model could not produce a physical result for a configuration."""
+
+
+class DivergenceError(SimulationError):
+    """The divergence guard stopped a run: its state left the model's range.
+
+    The simulator is back where it was before the chunk that diverged
+    (nothing of it was produced); ``sample_index`` is the first bad sample.
+    """
+
+    def __init__(self, message: str, sample_index: int) -> None:
+        super().__init__(message)
+        self.sample_index = sample_index
+
+
+def configuration_text(config: GearboxConfig) -> str:
+    """The live part of a configuration in one line, for error messages."""
+    op = config.operating
+    sp = config.fault.spall
+    cr = config.fault.crack
+    parts = [f"speed {op.speed_rpm:g} rpm", f"load {op.load_torque:g} N m"]
+    if sp.active:
+        parts.append(
+            f"spall {sp.length * 1e3:g} x {sp.width * 1e3:g} x {sp.depth * 1e3:g} mm at "
+            f"{sp.position * 1e3:g} mm on tooth {sp.tooth}"
+        )
+    if cr.active:
+        parts.append(f"crack {cr.angle_deg:g} deg (initial angle {cr.initial_angle_deg:g} deg)")
+    if not sp.active and not cr.active:
+        parts.append("healthy")
+    parts.append(f"sample rate {config.signal.sample_rate:g} Hz")
+    parts.append(f"noise {config.signal.noise_std:g} m/s^2")
+    return ", ".join(parts)
 
 
 @dataclass(frozen=True)
@@ -269,9 +314,14 @@ class GearboxSimulator:
         self._history_pos = np.zeros(1, dtype=np.int64)
         self._sample_index = 0
         self._tacho_previous_angle = 0.0
+        self._warming_up = False
         if self._warmup > 0.0:
             # also fills the filter history, so sample 0 is already clean
-            self.advance(max(1, round(self._warmup * self.sample_rate)))
+            self._warming_up = True
+            try:
+                self.advance(max(1, round(self._warmup * self.sample_rate)))
+            finally:
+                self._warming_up = False
             self._sample_index = 0
 
     def derivative(self, y: np.ndarray, elapsed: float = 0.0) -> np.ndarray:
@@ -406,17 +456,56 @@ class GearboxSimulator:
 
     # ------------------------------------------------------------ running
 
+    def try_configuration(self, config: GearboxConfig, n_samples: int) -> None:
+        """Simulate ``n_samples`` with ``config`` from the current state, then put
+        everything back as it was; raises :class:`DivergenceError` (or
+        :class:`ConfigError`) if that change would make the model diverge."""
+        saved, saved_config = self.checkpoint(), self._config
+        try:
+            self.reconfigure(config)
+            self._integrate(n_samples, record_states=False)
+        finally:
+            self._set_config(saved_config)
+            self.restore(saved)
+
     def _integrate(self, n_samples: int, record_states: bool) -> tuple[np.ndarray, np.ndarray]:
         sig = self._config.signal
         k = self._kernel
         out = np.empty((n_samples, k.n_raw))
         states = np.empty((n_samples if record_states else 0, k.n_state + k.n_phases))
-        k.module.advance(
+        saved = (self._y.copy(), self._phases.copy(), self._history.copy(), self._history_pos[0])
+        bad = k.module.advance(
             self._y, self._phases, self._params, self._table_values,
             self._ball_cos, self._ball_sin, sig.time_step, sig.steps_per_sample, n_samples,
-            self._fir, self._history, self._history_pos, out, states,
+            self._fir, self._history, self._history_pos, out, states, DISPLACEMENT_BOUND,
         )  # fmt: skip
+        if bad >= 0:
+            reason = self._divergence_reason(self._y)
+            # back to the start of this chunk, as if it had not been asked for
+            self._y, self._phases, self._history = saved[0], saved[1], saved[2]
+            self._history_pos[0] = saved[3]
+            index = self._sample_index + bad
+            where = (
+                f"in the warm-up, {self._warmup:g} s before sample 0" if self._warming_up
+                else f"at sample {index} (t = {index / self.sample_rate:.6g} s)"
+            )  # fmt: skip
+            raise DivergenceError(
+                f"the model diverged {where}: {reason}; configuration: "
+                f"{configuration_text(self._config)}",
+                sample_index=index,
+            )
         return out, states
+
+    def _divergence_reason(self, y: np.ndarray) -> str:
+        """What the divergence guard saw in the state ``y`` (the kernel's guard_values)."""
+        if not np.all(np.isfinite(y)):
+            return "the state is not finite"
+        values = self._kernel.module.guard_values(y, self._params)
+        name, value = max(values, key=lambda item: abs(item[1]))
+        return (
+            f"{name} {value * 1e3:.4g} mm is beyond the physical bound "
+            f"+-{DISPLACEMENT_BOUND * 1e3:g} mm"
+        )
 
     def advance(self, n_samples: int, record_states: bool = False) -> SimulationChunk:
         """Simulate the next ``n_samples`` output samples."""

@@ -150,6 +150,8 @@ class BallBearing:
         out.force(i, "y", f"-{fy}")
         out.force(o, "x", f"+{fx}")
         out.force(o, "y", f"+{fy}")
+        for q in ("x", "y"):
+            out.guard(f"deflection {q}", f"{out.pos(i, q)} - {out.pos(o, q)}")
 
     def loads(self, relative: np.ndarray, cage_angle: np.ndarray, include_damping: bool = True
               ) -> np.ndarray:  # fmt: skip

@@ -89,3 +89,4 @@ class CrackedShaft:
             )
             out.force(self.gear, q, f"-{force}")
             out.force(self.race, q, f"+{force}")
+            out.guard(f"deflection {q}", f"{out.pos(self.gear, q)} - {out.pos(self.race, q)}")

@@ -156,6 +156,12 @@ class GearMesh:
         out.force(g, "x", f"-{f} * {nx}")
         out.force(g, "y", f"-{f} * {ny}")
         out.force(g, "rotation", f"-{f} * {lg}")
+        # the guard bounds the transmission error without the whirl (micrometres)
+        out.guard("transmission error", (
+            f"mesh_deflection({out.pos(g, 'x')} - {out.pos(p, 'x')}, "
+            f"{out.pos(g, 'y')} - {out.pos(p, 'y')}, {out.pos(p, 'rotation')}, "
+            f"{out.pos(g, 'rotation')}, {nx}, {ny}, {lp}, {lg}, 0.0)"
+        ))  # fmt: skip
         if self.channels:
             out.channel(f"{self.name}.force", f)
             out.channel(f"{self.name}.stiffness", k)

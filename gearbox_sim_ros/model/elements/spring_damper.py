@@ -33,7 +33,8 @@ def spring_damper_force(stretch: float, rate: float, stiffness: float, damping: 
 class SpringDamper:
     """``k`` (N/m) and ``c`` (N s/m), the same along each of ``coordinates``.
 
-    ``b=None`` ties body ``a`` to the ground.
+    ``b=None`` ties body ``a`` to the ground. ``guarded``: its stretch is one
+    the divergence guard bounds (a shaft's deflection).
     """
 
     name: str
@@ -42,6 +43,7 @@ class SpringDamper:
     stiffness: float
     damping: float
     coordinates: tuple[str, ...] = ("x", "y")
+    guarded: bool = False
 
     def bodies(self) -> tuple[str, ...]:
         return (self.a,) if self.b is None else (self.a, self.b)
@@ -75,3 +77,6 @@ class SpringDamper:
                 )
                 out.force(self.b, q, f"+{f}")
             out.force(self.a, q, f"-{f}")
+            if self.guarded:
+                other = f" - {out.pos(self.b, q)}" if self.b is not None else ""
+                out.guard(f"deflection {q}", f"{out.pos(self.a, q)}{other}")
