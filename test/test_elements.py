@@ -197,11 +197,17 @@ def test_rig_spectrum_has_both_mesh_lines(rig_runs):
         assert _line_ratio(freqs, amp, 294.87, 20.0) > 100.0
 
 
-def test_rig_crack_raises_the_second_shaft_line_in_the_envelope(rig_runs):
+def test_rig_envelope_has_the_second_shaft_line_and_the_crack_raises_it(rig_runs):
+    """Healthy, the two meshes (39 and 25 teeth around shaft 2) beat at shaft 2's
+    rate, 11.79 Hz; the experiment's 60 deg crack on that shaft raises the line.
+    (The 20 and 5.56 Hz shaft lines need something uneven on shafts 1 and 3,
+    runout or pitch errors, which the model does not have yet; the healthy
+    rig's line near 20 Hz is shaft 3's ball pass, 19.94 Hz.)"""
     _, healthy, cracked = rig_runs
     fs = healthy.sample_rate
     f_h, a_h = envelope_spectrum(healthy.accel[:, 0], fs)
     f_c, a_c = envelope_spectrum(cracked.accel[:, 0], fs)
+    assert _line_ratio(f_h, a_h, 11.79, 4.0) > 4.0
     assert _line_ratio(f_c, a_c, 11.79, 4.0) > 50.0
     line = np.abs(f_h - 11.79) <= 0.6
     assert a_c[line].max() > 10.0 * a_h[line].max()
