@@ -72,6 +72,9 @@ class DivergenceError(SimulationError):
         super().__init__(message)
         self.sample_index = sample_index
 
+    def __reduce__(self):  # across processes (sweep and report workers) with its index
+        return (type(self), (str(self), self.sample_index))
+
 
 def configuration_text(config: GearboxConfig) -> str:
     """The live part of a configuration in one line, for error messages."""
