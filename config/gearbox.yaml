@@ -70,6 +70,9 @@ fault:                        # healthy by default; the paper's spall is 2 x 20 
 
 signal:
   sample_rate: 51200.0        # Hz; the 15 kHz sensor resonance stays below 0.4 fs
-  steps_per_sample: 2         # RK4 steps per output sample (dt = 9.77 us)
   noise_std: 0.0              # m/s^2
   seed: 0
+
+numerics:
+  radians_per_step: 1.0       # |lambda| dt of the stiffest mode (16.1 kHz sensor resonators): the
+                              # RK4 step follows from the model, 9.77 us (2 per sample) at 51.2 kHz

@@ -14,7 +14,7 @@ gearbox_sim:
     config_file: ""            # model YAML (gears, material, bearings, ...); "" = built-in paper gearbox
     # The values below override config_file (their defaults come from it).
     sample_rate: 51200.0       # Hz, output sample rate of every signal
-    steps_per_sample: 2        # integrator steps per output sample
+    radians_per_step: 1.0      # rad, integrator accuracy: |lambda| dt of the model's stiffest mode (the step follows; 9.77 us here)
     seed: 0                    # seed of the measurement noise
     pinion_teeth: 25
     gear_teeth: 53

@@ -15,7 +15,7 @@ from scipy import signal
 from gearbox_sim_ros.analysis import amplitude_at, amplitude_spectrum, envelope_spectrum
 from gearbox_sim_ros.model import GearboxConfig, GearboxSimulator, SpallFault
 from gearbox_sim_ros.model import dynamics as dyn
-from gearbox_sim_ros.model.config import SignalConfig
+from gearbox_sim_ros.model.config import NumericsConfig, SignalConfig
 from gearbox_sim_ros.model.simulator import FIR_STOPBAND_DB, design_decimation_filter
 
 PAPER_SPALL = {"length": 2e-3, "width": 20e-3, "depth": 1e-3}
@@ -149,9 +149,9 @@ def test_one_run_equals_the_same_run_in_chunks():
 
 def test_halving_the_time_step_changes_rms_by_less_than_one_percent():
     rms = []
-    for steps in (2, 4):
-        signal = SignalConfig(steps_per_sample=steps)
-        config = GearboxConfig(signal=signal).with_spall(**PAPER_SPALL)
+    for radians in (1.0, 0.5):  # 2 and 4 steps per 51.2 kHz sample
+        numerics = NumericsConfig(radians_per_step=radians)
+        config = GearboxConfig(numerics=numerics).with_spall(**PAPER_SPALL)
         chunk = GearboxSimulator(config).run(0.4)
         rms.append(np.sqrt(np.mean(chunk.accel**2, axis=0)))
     np.testing.assert_allclose(rms[0], rms[1], rtol=0.01)

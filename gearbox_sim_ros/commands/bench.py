@@ -75,7 +75,7 @@ def reference_comparison(span: float) -> dict[str, float]:
     times = (np.arange(n_samples) + 1) / sim.sample_rate
     start = time.perf_counter()
     ref = solve_ivp(fun, (0.0, times[-1]), y0, method="RK45", t_eval=times, rtol=1e-9,
-                    atol=1e-14, max_step=sim.config.signal.time_step)  # fmt: skip
+                    atol=1e-14, max_step=sim.time_step)  # fmt: skip
     ref_elapsed = time.perf_counter() - start
     start = time.perf_counter()
     ours = sim.advance(n_samples, record_states=True)

@@ -183,17 +183,24 @@ class FaultConfig:
 
 @dataclass(frozen=True)
 class SignalConfig:
-    """Sampling of the published signals and of the integrator."""
+    """Sampling of the published signals (the integrator's step is the model's:
+    see :class:`NumericsConfig`)."""
 
     sample_rate: float = _limit(51200.0, 1000.0, 1e6, "Hz")
-    steps_per_sample: int = _limit(2, 1, 64, "", integer=True)
     noise_std: float = _limit(0.0, 0.0, 1e4, "m/s^2")
     seed: int = _limit(0, 0, 2**31 - 1, "", integer=True)
 
-    @property
-    def time_step(self) -> float:
-        """Integrator step (s)."""
-        return 1.0 / (self.sample_rate * self.steps_per_sample)
+
+@dataclass(frozen=True)
+class NumericsConfig:
+    """Accuracy target of the integrator (see :mod:`.numerics`).
+
+    ``radians_per_step`` is the largest angle ``|lambda| dt`` the model's
+    stiffest mode may turn in one RK4 step; the step follows from it and the
+    model, whatever the sample rate. RK4 is stable up to 2.83.
+    """
+
+    radians_per_step: float = _limit(1.0, 0.05, 2.5, "rad")
 
 
 @dataclass(frozen=True)
@@ -208,6 +215,7 @@ class GearboxConfig:
     operating: OperatingPoint = OperatingPoint()
     fault: FaultConfig = FaultConfig()
     signal: SignalConfig = SignalConfig()
+    numerics: NumericsConfig = NumericsConfig()
 
     def replace(self, **sections: Any) -> GearboxConfig:
         """Copy with whole sections replaced, validated again."""

@@ -13,8 +13,10 @@ Operating point and faults may change between chunks with
 :meth:`GearboxSimulator.update`; geometry and sampling are fixed for the life
 of a simulator.
 
-Output sampling: the model is integrated at ``steps_per_sample`` times the
-sample rate and decimated by a linear-phase FIR (Kaiser window, pass band to
+Output sampling: the model is integrated with the step its stiffest mode
+allows (:func:`.numerics.choose_time_step`: a whole number
+``steps_per_sample`` of steps per output sample, whatever the sample rate)
+and decimated by a linear-phase FIR (Kaiser window, pass band to
 0.4 fs, at least ``FIR_STOPBAND_DB`` down from 0.6 fs, so nothing that folds
 into the pass band survives). Every channel goes through the same filter, so
 all channels share one fixed delay of ``filter_delay`` seconds, like the
@@ -30,7 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import optimize, signal
 
-from . import bearings
+from . import bearings, numerics
 from . import dynamics as dyn
 from .config import ConfigError, CrackFault, GearboxConfig, OperatingPoint, SpallFault, validate
 from .geometry import GearPairGeometry, characteristic_frequencies
@@ -123,7 +125,10 @@ class GearboxSimulator:
         self._stiffness_model = MeshStiffness.from_config(config)
         healthy = self._stiffness_model.table(None)
         self.healthy_mean_stiffness = float(healthy.mean)
-        self._fir = design_decimation_filter(config.signal.steps_per_sample)
+        self._time_step, self._steps_per_sample = numerics.choose_time_step(
+            config, float(np.max(healthy.stiffness)), self._mesh_damping(config)
+        )
+        self._fir = design_decimation_filter(self._steps_per_sample)
         self._cos_off, self._sin_off = _cage_offsets(config.bearing.balls)
         self.reset()
 
@@ -148,9 +153,19 @@ class GearboxSimulator:
         return self._sample_index / self.sample_rate
 
     @property
+    def time_step(self) -> float:
+        """Integrator step (s), chosen by :func:`.numerics.choose_time_step`."""
+        return self._time_step
+
+    @property
+    def steps_per_sample(self) -> int:
+        """Integrator steps per output sample (the decimation ratio)."""
+        return self._steps_per_sample
+
+    @property
     def filter_delay(self) -> float:
         """Delay of the anti-alias filter, the same on every channel (s)."""
-        return (len(self._fir) - 1) / 2 * self._config.signal.time_step
+        return (len(self._fir) - 1) / 2 * self._time_step
 
     @property
     def stiffness_table(self):
@@ -181,6 +196,14 @@ class GearboxSimulator:
             self.advance(max(1, round(self._warmup * self.sample_rate)))
             self._sample_index = 0
 
+    def _mesh_damping(self, config: GearboxConfig) -> float:
+        """Mesh damping coefficient (N s/m) from the damping ratio of the mesh mode."""
+        g = config.gears
+        rb1, rb2 = self.geometry.base_radius1, self.geometry.base_radius2
+        j1, j2 = g.pinion.inertia, g.gear.inertia
+        m_equiv = j1 * j2 / (j1 * rb2**2 + j2 * rb1**2)
+        return 2.0 * g.mesh_damping_ratio * math.sqrt(self.healthy_mean_stiffness * m_equiv)
+
     def _parameters(self, config: GearboxConfig) -> np.ndarray:
         g = config.gears
         geo = self.geometry
@@ -189,7 +212,6 @@ class GearboxSimulator:
         omega1 = config.operating.pinion_speed
         t1 = config.operating.load_torque
         j1, j2 = g.pinion.inertia, g.gear.inertia
-        m_equiv = j1 * j2 / (j1 * rb2**2 + j2 * rb1**2)
         j_rigid = j1 + j2 * (rb1 / rb2) ** 2  # rigid-body rotation seen at the pinion
         br = config.bearing
         sup = config.support
@@ -199,9 +221,7 @@ class GearboxSimulator:
         p[dyn.P_RB2] = rb2
         p[dyn.P_COS_ALPHA] = math.cos(g.pressure_angle)
         p[dyn.P_SIN_ALPHA] = math.sin(g.pressure_angle)
-        p[dyn.P_MESH_DAMPING] = (
-            2.0 * g.mesh_damping_ratio * math.sqrt(self.healthy_mean_stiffness * m_equiv)
-        )
+        p[dyn.P_MESH_DAMPING] = self._mesh_damping(config)
         p[dyn.P_T1] = t1
         p[dyn.P_T2] = t1 * rb2 / rb1  # = T1 z2/z1 (paper eqs 13-18)
         p[dyn.P_SPEED_SLOPE] = j_rigid / SPEED_TIME_CONSTANT
@@ -279,20 +299,7 @@ class GearboxSimulator:
     @staticmethod
     def _inertias(config: GearboxConfig) -> np.ndarray:
         """Mass or moment of inertia of each degree of freedom, in DOF order."""
-        g = config.gears
-        sup = config.support
-        shaft_side = [sup.inner_race_mass] * 2 + [sup.housing_mass] * 2 + [sup.resonator_mass] * 2
-        return np.array(
-            [
-                g.pinion.mass,
-                g.pinion.mass,
-                g.pinion.inertia,
-                g.gear.mass,
-                g.gear.mass,
-                g.gear.inertia,
-            ]
-            + shaft_side * 2
-        )
+        return numerics.dof_inertias(config)
 
     def ball_loads(self, chunk: SimulationChunk, include_damping: bool = True) -> np.ndarray:
         """Load of every ball (N), shape (n, 2 bearings, balls), from a chunk
@@ -365,12 +372,11 @@ class GearboxSimulator:
     # ------------------------------------------------------------ running
 
     def _integrate(self, n_samples: int, record_states: bool) -> tuple[np.ndarray, np.ndarray]:
-        sig = self._config.signal
         out = np.empty((n_samples, dyn.N_RAW))
         states = np.empty((n_samples if record_states else 0, dyn.N_STATE + dyn.N_PHASES))
         dyn.advance(
             self._y, self._phases, self._params, self._table_values,
-            self._cos_off, self._sin_off, sig.time_step, sig.steps_per_sample, n_samples,
+            self._cos_off, self._sin_off, self._time_step, self._steps_per_sample, n_samples,
             self._fir, self._history, self._history_pos, out, states,
         )  # fmt: skip
         return out, states

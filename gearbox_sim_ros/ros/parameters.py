@@ -87,7 +87,8 @@ def _clean(value: float) -> float:
 # fixed model parameters: (name, section path, field, scale to SI, unit text, description)
 _FIXED = (
     ("sample_rate", "signal", "sample_rate", 1.0, "Hz", "output sample rate of every signal"),
-    ("steps_per_sample", "signal", "steps_per_sample", 1, "", "integrator steps per output sample"),
+    ("radians_per_step", "numerics", "radians_per_step", 1.0, "rad",
+     "accuracy target of the integrator: |lambda| dt of the model's stiffest mode"),
     ("seed", "signal", "seed", 1, "", "seed of the measurement noise generator"),
     ("pinion_teeth", "pinion", "teeth", 1, "", "number of pinion (driving gear) teeth"),
     ("gear_teeth", "gear", "teeth", 1, "", "number of driven gear teeth"),
@@ -101,6 +102,7 @@ _FIXED = (
 def _fixed_owner(config: GearboxConfig, section: str) -> Any:
     return {
         "signal": config.signal,
+        "numerics": config.numerics,
         "gears": config.gears,
         "pinion": config.gears.pinion,
         "gear": config.gears.gear,
@@ -237,7 +239,8 @@ def config_from_parameters(config: GearboxConfig, values: dict[str, Any]) -> Gea
     gear = dataclasses.replace(gear, **sections.get("gear", {}))
     gears = dataclasses.replace(gears, pinion=pinion, gear=gear, **sections.get("gears", {}))
     signal = dataclasses.replace(signal, **sections.get("signal", {}))
-    fixed = dataclasses.replace(config, gears=gears, signal=signal)
+    numerics = dataclasses.replace(config.numerics, **sections.get("numerics", {}))
+    fixed = dataclasses.replace(config, gears=gears, signal=signal, numerics=numerics)
     validate(fixed)
     current = live_values(fixed)
     # only what differs: 1.8 mm would otherwise turn 0.0018 m into 0.0018000000000000002 m
