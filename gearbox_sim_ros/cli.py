@@ -13,6 +13,7 @@ import sys
 
 from . import __version__
 from .model.config import ConfigError
+from .model.simulator import SimulationError
 
 # subcommand modules under commands/, in the order they appear in --help
 COMMANDS = ("tvms", "simulate", "bench", "generate", "sweep", "recover", "report", "demo")
@@ -38,6 +39,9 @@ def main(argv: list[str] | None = None) -> int:
     except ConfigError as error:
         print(f"gearbox-sim {args.command}: error: {error}", file=sys.stderr)
         return 2
+    except SimulationError as error:  # the model failed for this input (nothing written)
+        print(f"gearbox-sim {args.command}: error: {error}", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from .model.config import ConfigError, GearboxConfig
-from .model.simulator import GearboxSimulator
+from .model.simulator import DivergenceError, GearboxSimulator
 from .scenario import Scenario, apply_live_values
 from .stream import (
     FaultLabel,
@@ -84,6 +84,8 @@ class SimulationSession:
         self._last_fault_publish: int | None = None  # sample index of the last fault state
         self._announce = True
         self.last_error: str | None = None  # a scenario change dropped at the last step
+        # a change the last step applied, made the model diverge, and was taken back
+        self.rejected: str | None = None
 
     # ------------------------------------------------------------ state
 
@@ -179,15 +181,33 @@ class SimulationSession:
         repeat), then the accel, mesh and tacho chunks. A scenario value that
         turns out invalid with the live changes is dropped with its error in
         :attr:`last_error`; the run goes on.
+
+        Divergence guard: if the changes applied here make the model diverge,
+        the last accepted configuration and state come back, the changes are
+        rejected with their reason in :attr:`rejected` and the chunk is
+        simulated without them; nothing of the diverged chunk is published.
+        A divergence without a change raises
+        :class:`~gearbox_sim_ros.model.simulator.DivergenceError`.
         """
         self.last_error = None
+        self.rejected = None
         publications: list[Publication] = []
         values, labels = self._due_changes()
-        if values:
-            changed = self._apply(values, labels)
-            if changed:
-                self._announce = True
-        index = self.sample_index
+        accepted = (self.config, self._label, self._fault_id, self._announce)
+        changed = bool(values) and self._apply(values, labels)
+        if changed:
+            self._announce = True
+        try:
+            chunk = self.simulator.advance(self.chunk_samples)
+        except DivergenceError as error:
+            if not changed:
+                raise
+            config, self._label, self._fault_id, self._announce = accepted
+            self.simulator.reconfigure(config)  # the state is already back (see advance)
+            asked = ", ".join(f"{name}={value!r}" for name, value in sorted(values.items()))
+            self.rejected = f"change rejected ({asked}): {error}"
+            chunk = self.simulator.advance(self.chunk_samples)
+        index = chunk.first_sample_index
         period = self.options.fault_period * self.simulator.sample_rate
         periodic = period > 0 and (
             self._last_fault_publish is None or index - self._last_fault_publish >= period
@@ -196,7 +216,6 @@ class SimulationSession:
             publications.append(self.fault_state_publication())
             self._last_fault_publish = index
             self._announce = False
-        chunk = self.simulator.advance(self.chunk_samples)
         publications.extend(
             chunk_publications(chunk, self.start_ns, self._label.id, self.options.frame_prefix)
         )

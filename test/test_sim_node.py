@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import rclpy
-from diagnostic_msgs.msg import DiagnosticArray
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from gearbox_sim_msgs.msg import FaultState, GearboxDescription, SignalChunk
 from rcl_interfaces.msg import Parameter as ParameterMsg
 from rcl_interfaces.msg import ParameterType, ParameterValue
@@ -450,6 +450,56 @@ def test_reset_returns_to_the_healthy_start(sim, observer):
         == {"crack_angle_deg": 0.0, "spall_width_mm": 0.0},
         10.0, "parameters back to the start",
     )  # fmt: skip
+
+
+def test_a_change_that_makes_the_model_diverge_is_rejected(sim, observer):
+    """Issue 8 item 3: 5000 N m on a shaft cracked through half its section
+    deflects it by millimetres. Set as parameters, the node refuses it with the
+    guard's reason; arriving through a scenario (no one to answer), the node
+    publishes nothing non-finite, reports ERROR on /diagnostics, keeps the last
+    accepted configuration and sets the parameters back."""
+    client = observer.client()
+    diverging = {"crack_angle_deg": 180.0, "load_torque_nm": 5000.0}
+    accepted = client.get(list(diverging))
+    fault_id = observer.faults[-1].id
+    ok, reasons = client.set(diverging)
+    assert not ok
+    assert "the model diverged" in reasons[0] and "beyond the physical bound" in reasons[0]
+    assert client.get(list(diverging)) == accepted
+
+    diagnostics: list[DiagnosticArray] = []
+    sub = observer.node.create_subscription(DiagnosticArray, "/diagnostics", diagnostics.append, 10)
+    n = len(observer.chunks["/gearbox/accel"])
+    try:
+        response = client.load_scenario(text="- at: 0.2\n  set: " + json.dumps(diverging) + "\n")
+        assert response.success, response.message
+
+        def model_error() -> str:
+            for array in diagnostics:
+                for status in array.status:
+                    values = {kv.key: kv.value for kv in status.values}
+                    if status.name == "gearbox_sim: simulation" and values.get("model_error"):
+                        assert status.level == DiagnosticStatus.ERROR
+                        return values["model_error"]
+            return ""
+
+        observer.spin_until(lambda: bool(model_error()), 15.0, "ERROR on /diagnostics")
+    finally:
+        observer.node.destroy_subscription(sub)
+    assert model_error().startswith(
+        "change rejected (crack_angle_deg=180.0, load_torque_nm=5000.0)"
+    )
+    observer.spin_until(
+        lambda: len(observer.chunks["/gearbox/accel"]) >= n + 10, 10.0, "chunks after it"
+    )
+    for _, m in observer.chunks["/gearbox/accel"][n:]:
+        data = np.frombuffer(m.data, np.float32)
+        assert np.all(np.isfinite(data)) and np.abs(data).max() < 100.0
+        assert m.fault_id == fault_id
+    indices = [m.first_sample_index for _, m in observer.chunks["/gearbox/accel"][n:]]
+    assert np.all(np.diff(indices) == N), "no chunk is skipped"
+    assert client.get(list(diverging)) == accepted
+    assert observer.faults[-1].id == fault_id
 
 
 def test_recording_service_writes_a_bag(sim, observer, tmp_path):

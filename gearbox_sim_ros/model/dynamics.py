@@ -327,8 +327,16 @@ def advance(
     history_pos: np.ndarray,
     out: np.ndarray,
     states: np.ndarray,
-) -> None:
+    bound: float,
+) -> int:
     """Advance ``n_samples`` output samples with classical RK4.
+
+    Returns -1, or the index of the first sample after which the divergence
+    guard fired: a state that is not finite, or a transmission error, shaft
+    deflection (gear centre to inner race) or bearing deflection (inner race
+    to housing) beyond ``bound`` (m). Then it stops at once; ``y``, ``phases``,
+    ``history`` and ``out`` from that sample on are garbage and the caller
+    restores its own copy.
 
     Everything it calls is inlined by numba (``inline="always"``), so its
     machine code depends on its own source only. A separately compiled callee
@@ -364,6 +372,11 @@ def advance(
         inc_full[2 * k + 1] = math.sin(omega[k] * dt)
     pos = history_pos[0]
     record = states.shape[0] > 0
+    # the guard tests the exponent bits: with fastmath the compiler may assume
+    # every float is finite and fold math.isfinite (or x != x) away
+    y_bits = y.view(np.int64)
+    exponent = np.int64(0x7FF0000000000000)
+    status = -1
     for sample in range(n_samples):
         for _ in range(steps_per_sample):
             phi = phases[PH_PINION]
@@ -423,4 +436,18 @@ def advance(
                 states[sample, i] = y[i]
             for k in range(N_PHASES):
                 states[sample, N_STATE + k] = phases[k]
+        # divergence guard, once per output sample (the state of its last step)
+        non_finite = 0
+        for i in range(N_STATE):
+            non_finite |= (y_bits[i] & exponent) == exponent
+        if non_finite:
+            status = sample
+            break
+        worst = abs(raw[C_TE])
+        for a, b in ((0, 6), (1, 7), (3, 12), (4, 13), (6, 8), (7, 9), (12, 14), (13, 15)):
+            worst = max(worst, abs(y[a] - y[b]))
+        if worst > bound:
+            status = sample
+            break
     history_pos[0] = pos
+    return status

@@ -30,6 +30,12 @@ ratio is capped at :data:`MAX_STEPS_PER_SAMPLE`; a configuration that needs
 more (a very stiff model published at a very low rate) is rejected with that
 reason.
 
+:data:`DISPLACEMENT_BOUND` is the divergence guard's bound: a run whose
+transmission error, shaft deflection (gear centre to inner race) or bearing
+deflection (inner race to housing) exceeds a millimetre, or whose state is not
+finite, has left the model's range of validity (teeth a module = 3 mm high,
+bearing clearance 10 um) and stops with an error.
+
 Everything here is plain Python on the configuration, so it can be called
 before any simulator exists.
 """
@@ -46,6 +52,8 @@ from .shaft import shaft_bending_stiffness
 
 #: most integrator steps per output sample (decimation ratio) accepted
 MAX_STEPS_PER_SAMPLE = 4096
+#: transmission error, shaft and bearing deflection beyond this end a run (m)
+DISPLACEMENT_BOUND = 1e-3
 
 
 def dof_inertias(config: GearboxConfig) -> np.ndarray:

@@ -46,6 +46,54 @@ FIR_STOPBAND_DB = 80.0
 #: motor speed-torque slope: brings the rigid-body rotation to rest in about
 #: this time constant (s); any stiff speed-controlled drive would do
 SPEED_TIME_CONSTANT = 0.05
+#: the relative displacements the divergence guard bounds, besides the
+#: transmission error (the same pairs as in dynamics.advance)
+GUARDED_DEFLECTIONS = {
+    "shaft 1 deflection x": (0, 6),
+    "shaft 1 deflection y": (1, 7),
+    "shaft 2 deflection x": (3, 12),
+    "shaft 2 deflection y": (4, 13),
+    "bearing 1 deflection x": (6, 8),
+    "bearing 1 deflection y": (7, 9),
+    "bearing 2 deflection x": (12, 14),
+    "bearing 2 deflection y": (13, 15),
+}
+
+
+class SimulationError(RuntimeError):
+    """The model could not produce a physical result for a configuration."""
+
+
+class DivergenceError(SimulationError):
+    """The divergence guard stopped a run: its state left the model's range.
+
+    The simulator is back where it was before the chunk that diverged
+    (nothing of it was produced); ``sample_index`` is the first bad sample.
+    """
+
+    def __init__(self, message: str, sample_index: int) -> None:
+        super().__init__(message)
+        self.sample_index = sample_index
+
+
+def configuration_text(config: GearboxConfig) -> str:
+    """The live part of a configuration in one line, for error messages."""
+    op = config.operating
+    sp = config.fault.spall
+    cr = config.fault.crack
+    parts = [f"speed {op.speed_rpm:g} rpm", f"load {op.load_torque:g} N m"]
+    if sp.active:
+        parts.append(
+            f"spall {sp.length * 1e3:g} x {sp.width * 1e3:g} x {sp.depth * 1e3:g} mm at "
+            f"{sp.position * 1e3:g} mm on tooth {sp.tooth}"
+        )
+    if cr.active:
+        parts.append(f"crack {cr.angle_deg:g} deg (initial angle {cr.initial_angle_deg:g} deg)")
+    if not sp.active and not cr.active:
+        parts.append("healthy")
+    parts.append(f"sample rate {config.signal.sample_rate:g} Hz")
+    parts.append(f"noise {config.signal.noise_std:g} m/s^2")
+    return ", ".join(parts)
 
 
 @dataclass(frozen=True)
@@ -191,9 +239,14 @@ class GearboxSimulator:
         self._history_pos = np.zeros(1, dtype=np.int64)
         self._sample_index = 0
         self._tacho_previous_angle = 0.0
+        self._warming_up = False
         if self._warmup > 0.0:
             # also fills the filter history, so sample 0 is already clean
-            self.advance(max(1, round(self._warmup * self.sample_rate)))
+            self._warming_up = True
+            try:
+                self.advance(max(1, round(self._warmup * self.sample_rate)))
+            finally:
+                self._warming_up = False
             self._sample_index = 0
 
     def _mesh_damping(self, config: GearboxConfig) -> float:
@@ -369,17 +422,67 @@ class GearboxSimulator:
             config.operating, config.fault.spall, config.fault.crack, config.signal.noise_std
         )
 
+    def try_configuration(self, config: GearboxConfig, n_samples: int) -> None:
+        """Simulate ``n_samples`` with ``config`` from the current state, then put
+        everything back as it was; raises :class:`DivergenceError` (or
+        :class:`ConfigError`) if that change would make the model diverge."""
+        saved = (
+            self._config, self._params, self._table, self._table_values, self._y.copy(),
+            self._phases.copy(), self._history.copy(), self._history_pos.copy(),
+        )  # fmt: skip
+        try:
+            self.reconfigure(config)
+            self._integrate(n_samples, record_states=False)
+        finally:
+            (self._config, self._params, self._table, self._table_values, self._y,
+             self._phases, self._history, self._history_pos) = saved  # fmt: skip
+
     # ------------------------------------------------------------ running
 
     def _integrate(self, n_samples: int, record_states: bool) -> tuple[np.ndarray, np.ndarray]:
         out = np.empty((n_samples, dyn.N_RAW))
         states = np.empty((n_samples if record_states else 0, dyn.N_STATE + dyn.N_PHASES))
-        dyn.advance(
+        saved = (self._y.copy(), self._phases.copy(), self._history.copy(), self._history_pos[0])
+        bad = dyn.advance(
             self._y, self._phases, self._params, self._table_values,
             self._cos_off, self._sin_off, self._time_step, self._steps_per_sample, n_samples,
-            self._fir, self._history, self._history_pos, out, states,
+            self._fir, self._history, self._history_pos, out, states, numerics.DISPLACEMENT_BOUND,
         )  # fmt: skip
+        if bad >= 0:
+            reason = self._divergence_reason(self._y)
+            # back to the start of this chunk, as if it had not been asked for
+            self._y, self._phases, self._history = saved[0], saved[1], saved[2]
+            self._history_pos[0] = saved[3]
+            index = self._sample_index + bad
+            where = (
+                f"in the warm-up, {self._warmup:g} s before sample 0" if self._warming_up
+                else f"at sample {index} (t = {index / self.sample_rate:.6g} s)"
+            )  # fmt: skip
+            raise DivergenceError(
+                f"the model diverged {where}: {reason}; configuration: "
+                f"{configuration_text(self._config)}",
+                sample_index=index,
+            )
         return out, states
+
+    def _divergence_reason(self, y: np.ndarray) -> str:
+        """What the divergence guard saw in the state ``y`` (see dynamics.advance)."""
+        if not np.all(np.isfinite(y)):
+            return "the state is not finite"
+        p = self._params
+        te = (
+            (y[3] - y[0]) * p[dyn.P_COS_ALPHA] + (y[1] - y[4]) * p[dyn.P_SIN_ALPHA]
+            + p[dyn.P_RB1] * y[2] + p[dyn.P_RB2] * y[5]
+            - p[dyn.P_WHIRL] * math.cos(self._phases[dyn.PH_PINION])
+        )  # fmt: skip
+        quantities = {"transmission error": te}
+        for name, (a, b) in GUARDED_DEFLECTIONS.items():
+            quantities[name] = y[a] - y[b]
+        name, value = max(quantities.items(), key=lambda item: abs(item[1]))
+        return (
+            f"{name} {value * 1e3:.4g} mm is beyond the physical bound "
+            f"+-{numerics.DISPLACEMENT_BOUND * 1e3:g} mm"
+        )
 
     def advance(self, n_samples: int, record_states: bool = False) -> SimulationChunk:
         """Simulate the next ``n_samples`` output samples."""

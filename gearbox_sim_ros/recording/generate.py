@@ -26,6 +26,7 @@ from pathlib import Path
 
 from .. import __version__
 from ..model.config import GearboxConfig
+from ..model.simulator import SimulationError
 from ..scenario import Scenario
 from ..session import SessionOptions, SimulationSession
 from ..stream import Publication
@@ -175,15 +176,22 @@ def generate_bag(
     with BagRecorder(
         out, meta, split_duration, split_size_bytes, compression=compression, namespace=namespace
     ) as bag:
-        for log_ns, pubs in session_publications(session, steps):
-            for pub in pubs:
-                bag.write(pub, log_ns)
-            done += 1
-            if progress is not None:
-                progress(done, steps)
-            if stop is not None and (stop() if callable(stop) else bool(stop)):
-                interrupted = done < steps
-                break
+        try:
+            for log_ns, pubs in session_publications(session, steps):
+                if session.rejected:  # offline, a change the model cannot take is an error
+                    raise SimulationError(session.rejected)
+                for pub in pubs:
+                    bag.write(pub, log_ns)
+                done += 1
+                if progress is not None:
+                    progress(done, steps)
+                if stop is not None and (stop() if callable(stop) else bool(stop)):
+                    interrupted = done < steps
+                    break
+        except SimulationError as error:
+            # the bag closes with what came before, marked as failed, never as complete
+            bag.metadata["gearbox_sim.failed"] = str(error)
+            raise
         messages = bag.message_count
     return GenerateResult(
         Path(out), done * session.chunk_samples / config.signal.sample_rate, done, messages,

@@ -29,6 +29,7 @@ from typing import Any
 import yaml
 
 from ..model.config import ConfigError, GearboxConfig, load_config
+from ..model.simulator import SimulationError
 from ..scenario import LIVE_PARAMETERS, apply_live_values, parse_scenario
 from ..session import SessionOptions
 from ..stream import fault_label_text
@@ -190,7 +191,7 @@ def run_case(job: dict[str, Any]) -> dict[str, Any]:
         entry["status"] = "interrupted" if result.interrupted else STATUS_COMPLETE
         entry["duration_s"] = result.duration
         entry["messages"] = result.messages
-    except (ConfigError, RecordingError, ValueError) as error:
+    except (ConfigError, RecordingError, SimulationError, ValueError) as error:
         entry["status"] = "failed"
         entry["error"] = str(error)
     entry["elapsed_s"] = round(time.perf_counter() - start, 3)

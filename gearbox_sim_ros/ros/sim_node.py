@@ -50,7 +50,7 @@ from std_srvs.srv import Trigger
 
 from .. import __version__
 from ..model.config import ConfigError, load_config
-from ..model.simulator import GearboxSimulator
+from ..model.simulator import DivergenceError, GearboxSimulator
 from ..recording.bag_writer import BagRecorder, RecordingError
 from ..recording.generate import run_metadata
 from ..recording.typestore import gearbox_typestore
@@ -164,6 +164,9 @@ class GearboxSimNode(Node):
         self._recording_first: list[Publication] = []
         self._recording_error = ""
         self._recorded_messages = 0
+        # the last divergence of the model (a rejected change, or a reset): ERROR
+        # on /diagnostics until a later change is accepted or the node is reset
+        self._model_error = ""
 
         self._sync_guard = self.create_guard_condition(self._sync_parameters)
         self.add_on_set_parameters_callback(self._on_set_parameters)
@@ -228,7 +231,11 @@ class GearboxSimNode(Node):
                 scenario = None
                 if values.get("scenario_file"):
                     scenario = load_scenario(path=values["scenario_file"], config=pending)
-            except ConfigError as error:
+                if changes:
+                    # one chunk from the current state on a copy: a change that makes
+                    # the model diverge is refused here, with the guard's reason
+                    self.session.simulator.try_configuration(pending, self.session.chunk_samples)
+            except (ConfigError, DivergenceError) as error:
                 return SetParametersResult(successful=False, reason=str(error))
             if "record" in values and bool(values["record"]) != (self._recorder is not None):
                 if values["record"]:
@@ -274,6 +281,7 @@ class GearboxSimNode(Node):
             self._schedule.restart(time.monotonic_ns())
             self.session.start_ns = time.time_ns()  # stamps restart from now with sample 0
             self.session.reset()
+            self._model_error = ""
             # the description carries the new start stamp
             self._outbox.append(self.session.description_publication())
             label = self.session.fault_label.label
@@ -480,10 +488,11 @@ class GearboxSimNode(Node):
         while not self._stop.is_set():
             with self._lock:
                 t0 = time.perf_counter()
-                pubs = self._outbox + self.session.step()
+                pubs = self._outbox + self._guarded_step()
                 step_time = time.perf_counter() - t0
                 self._outbox = []
                 error = self.session.last_error
+                rejected = self.session.rejected
                 fault_id = self.session.fault_label.id
                 end_index = self.session.sample_index
                 deadline = schedule.deadline_ns(end_index)
@@ -491,8 +500,14 @@ class GearboxSimNode(Node):
                 clock_ns = self.session.stamp_ns(end_index)
             if error:
                 self.get_logger().warning(f"scenario change dropped: {error}")
+            if rejected:
+                self._model_error = rejected
+                self.get_logger().error(rejected)
+                self._sync_guard.trigger()  # the parameters go back with the configuration
             if fault_id != last_fault_id:
                 last_fault_id = fault_id
+                if not rejected:
+                    self._model_error = ""
                 self._sync_guard.trigger()  # parameters follow scenario changes
             messages = [(pub, to_message(pub)) for pub in pubs]
             lateness = None
@@ -526,6 +541,20 @@ class GearboxSimNode(Node):
                 recorded.append(("/diagnostics", DIAGNOSTICS_TYPE, diag))
             self._record(recorded, pubs[-1].stamp_ns)
 
+    def _guarded_step(self) -> list[Any]:
+        """One session step; if the accepted configuration itself diverges (no
+        change to take back), start again from the start configuration."""
+        try:
+            return self.session.step()
+        except DivergenceError as error:
+            self._model_error = f"{error}; reset to the start configuration"
+            self.get_logger().error(self._model_error)
+            self._schedule.restart(time.monotonic_ns())
+            self.session.start_ns = time.time_ns()
+            self.session.reset()
+            self._sync_guard.trigger()
+            return [self.session.description_publication(), *self.session.step()]
+
     # ------------------------------------------------------------ diagnostics
 
     def _diagnostics(self, wall_now: float, sim_ns: int) -> DiagnosticArray:
@@ -547,6 +576,10 @@ class GearboxSimNode(Node):
         if stats.late_chunks or schedule.skipped_chunks:
             level = DiagnosticStatus.WARN
             message += f", {stats.late_chunks} late and {schedule.skipped_chunks} skipped chunks"
+        model_error = self._model_error
+        if model_error:
+            level = DiagnosticStatus.ERROR
+            message = f"{message}; {model_error}"
 
         def kv(key: str, value: Any) -> KeyValue:
             text = f"{value:.6g}" if isinstance(value, float) else str(value)
@@ -571,6 +604,7 @@ class GearboxSimNode(Node):
                 kv("fault_id", label.id),
                 kv("fault_label", label.label),
                 kv("scenario_active", scenario),
+                kv("model_error", model_error),
             ],
         )  # fmt: skip
         recording = self._recorder is not None
