@@ -54,6 +54,10 @@ from .shaft import shaft_bending_stiffness
 MAX_STEPS_PER_SAMPLE = 4096
 #: transmission error, shaft and bearing deflection beyond this end a run (m)
 DISPLACEMENT_BOUND = 1e-3
+#: the static deflections must leave room for the vibration: a start whose
+#: static transmission error or deflection exceeds this fraction of the bound
+#: is rejected up front
+STATIC_FRACTION_OF_BOUND = 0.5
 
 
 def dof_inertias(config: GearboxConfig) -> np.ndarray:

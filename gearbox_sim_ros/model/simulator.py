@@ -64,6 +64,21 @@ class SimulationError(RuntimeError):
     """The model could not produce a physical result for a configuration."""
 
 
+#: a start is accepted when its largest residual force is below this fraction
+#: of the static mesh force T_1 / r_b1
+STATIC_RESIDUAL = 1e-6
+#: model time of the damped settling run at rest (s): the slowest decay, the
+#: housings' (~150 Hz, zeta ~0.1), is 1e-6 in ~0.13 s
+SETTLING_TIME = 0.5
+#: the settling run may overshoot past the guard's bound on its way (a load
+#: applied at once); it only stops on a non-finite state or beyond this (m)
+SETTLING_BOUND = 1.0
+
+
+class StaticEquilibriumError(SimulationError):
+    """No static equilibrium could be found for a configuration."""
+
+
 class DivergenceError(SimulationError):
     """The divergence guard stopped a run: its state left the model's range.
 
@@ -201,6 +216,11 @@ class GearboxSimulator:
         return self._sample_index / self.sample_rate
 
     @property
+    def static_state(self) -> np.ndarray:
+        """Copy of the static equilibrium the run started from (before the warm-up)."""
+        return self._static_state.copy()
+
+    @property
     def time_step(self) -> float:
         """Integrator step (s), chosen by :func:`.numerics.choose_time_step`."""
         return self._time_step
@@ -234,6 +254,7 @@ class GearboxSimulator:
         self._rng = np.random.default_rng(self._config.signal.seed)
         self._phases = np.zeros(dyn.N_PHASES)
         self._y = self._static_equilibrium()
+        self._static_state = self._y.copy()
         n_taps = len(self._fir)
         self._history = np.zeros((2 * n_taps, dyn.N_RAW))
         self._history_pos = np.zeros(1, dtype=np.int64)
@@ -315,7 +336,11 @@ class GearboxSimulator:
             [p[dyn.P_OMEGA1], p[dyn.P_OMEGA1] * p[dyn.P_CAGE_RATIO],
              p[dyn.P_OMEGA2] * p[dyn.P_CAGE_RATIO]]
         )  # fmt: skip
-        phases = self._phases[:3] + omega * elapsed
+        return self._derivative_at(y, self._phases[:3] + omega * elapsed)
+
+    def _derivative_at(self, y: np.ndarray, phases: np.ndarray) -> np.ndarray:
+        """Time derivative of ``y`` at the nominal ``phases`` (pinion, cages; rad)."""
+        p = self._params
         trig = np.column_stack((np.cos(phases), np.sin(phases))).ravel()
         dydt = np.empty(dyn.N_STATE)
         scratch = np.empty(dyn.N_RAW)
@@ -326,28 +351,183 @@ class GearboxSimulator:
         return dydt
 
     def _accelerations(self, y: np.ndarray) -> np.ndarray:
-        return self.derivative(y)[dyn.N_DOF :]
+        """Accelerations at rest at the start (every nominal phase 0, as the
+        static equilibrium and the run's start take them)."""
+        return self._derivative_at(y, np.zeros(3))[dyn.N_DOF :]
 
     def _static_equilibrium(self) -> np.ndarray:
         """Positions where every force balances at rest (gear angle held at 0).
 
         The rigid-body rotation is neutral, so the gear angle is fixed and the
-        gear's torque balance, which repeats the pinion's, is dropped.
+        gear's torque balance, which repeats the pinion's, is dropped. Solved
+        by Powell's hybrid method, then Levenberg-Marquardt if that does not
+        converge (the bearings' clearance and the tabulated mesh stiffness make
+        the residual only piecewise smooth, and hybr stalls at some crack
+        angles); if neither does, a damped settling run at rest from the best
+        guess, polished by the root finder. A start whose residual force is
+        not below :data:`STATIC_RESIDUAL` of the static mesh force raises
+        :class:`StaticEquilibriumError`, and one whose static transmission
+        error or deflections leave no room for vibration inside the divergence
+        guard's bound raises :class:`ConfigError`.
         """
         free = np.array([i for i in range(dyn.N_DOF) if i != 5])
-        masses = self._inertias(self._config)[free]
-        y = np.zeros(dyn.N_STATE)
+        guess = np.zeros(dyn.N_STATE)
         # start from the mesh deflection under the nominal load
-        y[2] = self._params[dyn.P_T1] / self.geometry.base_radius1 / self._table_values[0]
-        y[2] /= self.geometry.base_radius1
+        guess[2] = self._params[dyn.P_T1] / self.geometry.base_radius1 / self._table_values[0]
+        guess[2] /= self.geometry.base_radius1
+        tolerance = STATIC_RESIDUAL * self._static_mesh_force()
+        best = guess
+        linear = self._linear_static_guess(free)
+        attempts = (
+            lambda: self._solve_static(guess, free, "hybr"),
+            lambda: self._solve_static(linear, free, "hybr"),
+            lambda: self._solve_static(linear, free, "lm"),
+            lambda: self._solve_in_load_steps(linear, free),
+            lambda: self._solve_static(self._settle_at_rest(linear), free, "lm"),
+        )
+        for attempt in attempts:
+            y = attempt()
+            if self.static_residual(y) < self.static_residual(best):
+                best = y
+            if self.static_residual(best) < tolerance:
+                self._check_static_room(best)
+                return best
+        raise StaticEquilibriumError(
+            f"no static equilibrium found: residual force {self.static_residual(best):.3g} N "
+            f"after root finding, load stepping and a damped settling run (allowed < "
+            f"{tolerance:.3g} N, "
+            f"{STATIC_RESIDUAL:g} of the static mesh force); configuration: "
+            f"{configuration_text(self._config)}"
+        )
+
+    def _linear_static_guess(self, free: np.ndarray) -> np.ndarray:
+        """Static deflections of the linearised model (see :mod:`.numerics`): the
+        mesh at its stiffness at angle 0, the cracked shaft as it is there, gravity,
+        the load torque and the whirl offset; a start inside the mesh's contact."""
+        p = self._params
+        k_mesh = float(self._table_values[0])
+        _, stiffness, _ = numerics.linearised_matrices(self._config, k_mesh, 0.0)
+        breathing = 0.5 * (1.0 + p[dyn.P_COS_THETA])  # at nominal angle 0
+        for axis, delta_k in ((0, p[dyn.P_DK_X]), (1, p[dyn.P_DK_Y])):
+            reduction = breathing * delta_k  # shaft 1: gear body (0, 1) to race (6, 7)
+            gear, race = axis, 6 + axis
+            stiffness[gear, gear] -= reduction
+            stiffness[race, race] -= reduction
+            stiffness[gear, race] += reduction
+            stiffness[race, gear] += reduction
+        masses = self._inertias(self._config)
+        load = np.zeros(dyn.N_DOF)
+        for i in (0, 3, 6, 8, 10, 12, 14, 16):  # gravity along -x (see dynamics)
+            load[i] = -masses[i] * dyn.GRAVITY
+        load[2] = p[dyn.P_T1]
+        direction = np.zeros(dyn.N_DOF)
+        direction[:6] = (-p[dyn.P_COS_ALPHA], p[dyn.P_SIN_ALPHA], p[dyn.P_RB1],
+                         p[dyn.P_COS_ALPHA], -p[dyn.P_SIN_ALPHA], p[dyn.P_RB2])  # fmt: skip
+        load += k_mesh * p[dyn.P_WHIRL] * direction  # delta = direction . y - e_w, e_w(0) = R_w
+        y = np.zeros(dyn.N_STATE)
+        y[free] = np.linalg.solve(stiffness[np.ix_(free, free)], load[free])
+        return y
+
+    def _solve_in_load_steps(self, guess: np.ndarray, free: np.ndarray) -> np.ndarray:
+        """Continuation in the load: the equilibrium at 1/64 of it, then each
+        doubling from the last, up to the full load (a heavy load applied at
+        once sends the root finder off the mesh's contact)."""
+        full = self._params
+        y = guess
+        try:
+            for fraction in (1 / 64, 1 / 16, 1 / 4, 1 / 2, 1.0):
+                load = self._config.operating.load_torque * fraction
+                operating = dataclasses.replace(self._config.operating, load_torque=load)
+                # not validated: a step may lie below the accepted range
+                self._params = self._parameters(
+                    dataclasses.replace(self._config, operating=operating)
+                )
+                y = self._solve_static(y, free, "hybr")
+                if self.static_residual(y) > STATIC_RESIDUAL * self._static_mesh_force():
+                    y = self._solve_static(y, free, "lm")
+        finally:
+            self._params = full
+        return y
+
+    def _static_mesh_force(self) -> float:
+        return self._params[dyn.P_T1] / self.geometry.base_radius1
+
+    def _solve_static(self, start: np.ndarray, free: np.ndarray, method: str) -> np.ndarray:
+        masses = self._inertias(self._config)[free]
+        y = start.copy()
+        y[dyn.N_DOF :] = 0.0
 
         def residual(x: np.ndarray) -> np.ndarray:
-            y[free] = x * 1e-6
+            y[free] = x * 1e-6  # in micrometres (and microradians): well scaled
             return self._accelerations(y)[free] * masses
 
-        solution = optimize.root(residual, y[free] * 1e6, method="hybr", tol=1e-12)
+        solution = optimize.root(residual, start[free] * 1e6, method=method, tol=1e-12)
         y[free] = solution.x * 1e-6
         return y
+
+    def static_residual(self, y: np.ndarray) -> float:
+        """Largest net force (N) on any body of state ``y`` at rest at the start
+        (nominal phases 0), torques as forces at the base circles, the gear's
+        torque left out (see above)."""
+        at_rest = y.copy()
+        at_rest[dyn.N_DOF :] = 0.0
+        forces = self._accelerations(at_rest) * self._inertias(self._config)
+        forces[2] /= self.geometry.base_radius1
+        forces[5] = 0.0
+        return float(np.max(np.abs(forces))) if np.all(np.isfinite(forces)) else math.inf
+
+    def _settle_at_rest(self, start: np.ndarray) -> np.ndarray:
+        """Integrate the model at rest (no rotation) until it stops moving.
+
+        The nominal speeds are set to zero, so the mesh and the crack stay where
+        they are at angle 0 and the damping brings every body to its static
+        position; the neutral rigid-body rotation is then taken out so the
+        gear angle is 0 again.
+        """
+        p = self._params.copy()
+        p[dyn.P_OMEGA1] = 0.0
+        p[dyn.P_OMEGA2] = 0.0
+        y = start.copy()
+        phases = np.zeros(dyn.N_PHASES)
+        fir = np.ones(1)
+        history = np.zeros((2, dyn.N_RAW))
+        history_pos = np.zeros(1, dtype=np.int64)
+        steps = 64
+        blocks = max(1, round(SETTLING_TIME / (steps * self._time_step)))
+        out = np.empty((blocks, dyn.N_RAW))
+        bad = dyn.advance(
+            y, phases, p, self._table_values, self._cos_off, self._sin_off,
+            self._time_step, steps, blocks, fir, history, history_pos, out, np.empty((0, 1)),
+            SETTLING_BOUND,
+        )  # fmt: skip
+        if bad >= 0:
+            return start
+        rb1, rb2 = self.geometry.base_radius1, self.geometry.base_radius2
+        y[2] += y[5] * rb2 / rb1  # along the rigid-body rotation: no force changes
+        y[5] = 0.0
+        y[dyn.N_DOF :] = 0.0
+        return y
+
+    def _check_static_room(self, y: np.ndarray) -> None:
+        """Reject a start whose static displacements leave no room for vibration."""
+        allowed = numerics.STATIC_FRACTION_OF_BOUND * numerics.DISPLACEMENT_BOUND
+        p = self._params
+        te = (
+            (y[3] - y[0]) * p[dyn.P_COS_ALPHA] + (y[1] - y[4]) * p[dyn.P_SIN_ALPHA]
+            + p[dyn.P_RB1] * y[2] + p[dyn.P_RB2] * y[5]
+        )  # fmt: skip
+        quantities = {"transmission error": te}
+        for name, (a, b) in GUARDED_DEFLECTIONS.items():
+            quantities[name] = y[a] - y[b]
+        name, value = max(quantities.items(), key=lambda item: abs(item[1]))
+        if abs(value) > allowed:
+            raise ConfigError(
+                f"operating.load_torque = {self._config.operating.load_torque!r} is out of range "
+                f"for this gearbox: its static {name} would be {value * 1e3:.3g} mm, allowed "
+                f"<= {allowed * 1e3:g} mm (half the divergence guard's "
+                f"{numerics.DISPLACEMENT_BOUND * 1e3:g} mm, to leave room for the vibration); "
+                f"configuration: {configuration_text(self._config)}"
+            )
 
     @staticmethod
     def _inertias(config: GearboxConfig) -> np.ndarray:
