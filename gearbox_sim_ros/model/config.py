@@ -301,6 +301,12 @@ def validate(config: GearboxConfig) -> None:
                 f"gears.{name}.bore_radius = {gear.bore_radius!r} is out of range: allowed "
                 f"0.001 <= value < {root:g} m (the root radius)"
             )
+    if sp.active:
+        # here, not at the top: geometry and stiffness import this module
+        from .geometry import GearPairGeometry
+        from .stiffness import check_spall_geometry
+
+        check_spall_geometry(GearPairGeometry.from_config(g), sp)
     br = config.bearing
     if br.ball_diameter >= br.pitch_diameter:
         raise ConfigError(

@@ -83,7 +83,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .config import GearboxConfig, GearPairConfig, MaterialConfig, SpallFault
+from .config import ConfigError, GearboxConfig, GearPairConfig, MaterialConfig, SpallFault
 from .geometry import GearPairGeometry, involute
 
 FloatArray = NDArray[np.float64]
@@ -377,6 +377,37 @@ def spall_pocket(geometry: GearPairGeometry, spall: SpallFault) -> Pocket | None
         phi_low = math.sqrt((r_low / rb) ** 2 - 1.0)
     phi_high = math.sqrt(phi_low**2 + 2.0 * remaining / rb)
     return Pocket(r_low, min(rb * math.hypot(1.0, phi_high), ra), spall.depth, spall.width)
+
+
+def pinion_tooth_thickness(geometry: GearPairGeometry, radius: float) -> float:
+    """Chordal thickness (m) of a pinion tooth at ``radius``, as the compliance
+    integrals model it: ``2 r sin(alpha2 - inv(arccos(r_b / r)))`` on the
+    involute, the straight part's ``2 r_b sin(alpha2)`` below the base circle."""
+    g = geometry
+    if radius <= g.base_radius1:
+        return 2.0 * g.base_radius1 * math.sin(g.half_tooth_angle1)
+    half_angle = g.half_tooth_angle1 - involute(math.acos(g.base_radius1 / radius))
+    return 2.0 * radius * math.sin(half_angle)
+
+
+def check_spall_geometry(geometry: GearPairGeometry, spall: SpallFault) -> None:
+    """Raise :class:`ConfigError` for a spall that cannot exist on the tooth.
+
+    A pocket at least as deep as the tooth is thick would go through it: the
+    depth is measured against the tooth's chordal thickness at the spall's
+    tipward edge (the thinnest place it covers; see
+    :func:`pinion_tooth_thickness`).
+    """
+    pocket = spall_pocket(geometry, spall)
+    if pocket is None:
+        return
+    thickness = pinion_tooth_thickness(geometry, pocket.r_high)
+    if spall.depth >= thickness:
+        raise ConfigError(
+            f"fault.spall.depth = {spall.depth!r} is out of range: allowed < {thickness:.4g} m, "
+            f"the pinion tooth's thickness at the spall's tipward edge (radius "
+            f"{pocket.r_high:.4g} m); a deeper pocket would go through the tooth"
+        )
 
 
 @dataclass(frozen=True, eq=False)

@@ -1,0 +1,63 @@
+"""Impossible spall geometry is rejected with its reason (issue 8 item 7)."""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+
+import pytest
+
+from gearbox_sim_ros.model import ConfigError, GearboxConfig
+from gearbox_sim_ros.model.geometry import GearPairGeometry
+from gearbox_sim_ros.model.stiffness import pinion_tooth_thickness, spall_pocket
+from gearbox_sim_ros.scenario import apply_live_values
+
+GEOMETRY = GearPairGeometry.from_config(GearboxConfig().gears)
+
+
+def test_tooth_thickness_is_the_involute_tooth():
+    """At the pitch circle the chordal thickness of a standard tooth is
+    2 r_p sin(pi / (2 z)) (the arc pi m / 2 on the pitch circle)."""
+    rp = GEOMETRY.pitch_radius1
+    assert pinion_tooth_thickness(GEOMETRY, rp) == pytest.approx(
+        2 * rp * math.sin(math.pi / (2 * GEOMETRY.teeth1)), rel=1e-12
+    )
+    tip = pinion_tooth_thickness(GEOMETRY, GEOMETRY.tip_radius1)
+    assert 0.0 < tip < pinion_tooth_thickness(GEOMETRY, rp)  # the tooth narrows to its tip
+
+
+@pytest.mark.parametrize("position", [-3e-3, 0.0, 1.8e-3])
+def test_a_spall_deeper_than_the_tooth_is_rejected(position):
+    spall = dict(length=1e-3, width=20e-3, position=position)
+    pocket = spall_pocket(GEOMETRY, GearboxConfig().with_spall(**spall, depth=1e-4).fault.spall)
+    thickness = pinion_tooth_thickness(GEOMETRY, pocket.r_high)
+    GearboxConfig().with_spall(**spall, depth=0.99 * thickness)  # accepted
+    with pytest.raises(ConfigError) as error:
+        GearboxConfig().with_spall(**spall, depth=thickness)
+    message = str(error.value)
+    assert message.startswith(f"fault.spall.depth = {thickness!r} is out of range: allowed <")
+    assert "thickness at the spall's tipward edge" in message and "\n" not in message
+
+
+def test_live_change_to_an_impossible_spall_is_rejected_and_changes_nothing():
+    config = GearboxConfig()
+    with pytest.raises(ConfigError, match="fault.spall.depth"):
+        apply_live_values(
+            config, {"spall_length_mm": 2.0, "spall_width_mm": 20.0, "spall_depth_mm": 5.0}
+        )
+    assert config == GearboxConfig()
+
+
+def test_cli_rejects_it_in_one_line(tmp_path):
+    out = tmp_path / "o.npz"
+    proc = subprocess.run(
+        [sys.executable, "-m", "gearbox_sim_ros.cli", "simulate", "--duration", "0.1",
+         "--spall-length-mm", "2", "--spall-width-mm", "20", "--spall-depth-mm", "5",
+         "--out", str(out)],
+        capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    assert proc.returncode == 2
+    assert proc.stderr.startswith("gearbox-sim simulate: error: fault.spall.depth = 0.005")
+    assert len(proc.stderr.strip().splitlines()) == 1
+    assert not out.exists()
