@@ -61,3 +61,23 @@ def test_cli_rejects_it_in_one_line(tmp_path):
     assert proc.stderr.startswith("gearbox-sim simulate: error: fault.spall.depth = 0.005")
     assert len(proc.stderr.strip().splitlines()) == 1
     assert not out.exists()
+
+
+def test_a_spall_longer_than_the_whole_flank_is_rejected():
+    """Root circle to tip circle along the profile: the straight part below the
+    base circle and the involute arc r_b phi^2 / 2 above it (7.14 mm here)."""
+    from gearbox_sim_ros.model.stiffness import pinion_flank_length
+
+    flank = pinion_flank_length(GEOMETRY)
+    assert flank == pytest.approx(7.14e-3, abs=0.01e-3)
+    # a spall of that length from the root circle reaches exactly the tip circle
+    root = GEOMETRY.root_radius1 - GEOMETRY.pitch_radius1
+    spall = dict(width=20e-3, depth=0.5e-3, position=root)
+    pocket = spall_pocket(GEOMETRY, GearboxConfig().with_spall(**spall, length=flank).fault.spall)
+    assert pocket.r_high == pytest.approx(GEOMETRY.tip_radius1, rel=1e-9)
+    shorter = GearboxConfig().with_spall(**spall, length=0.99 * flank).fault.spall
+    assert spall_pocket(GEOMETRY, shorter).r_high < GEOMETRY.tip_radius1 - 1e-6
+    with pytest.raises(ConfigError) as error:
+        GearboxConfig().with_spall(**spall, length=1.01 * flank)
+    assert str(error.value).startswith("fault.spall.length = ")
+    assert "whole profile from the root to the tip circle" in str(error.value)

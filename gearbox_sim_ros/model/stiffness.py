@@ -390,8 +390,27 @@ def pinion_tooth_thickness(geometry: GearPairGeometry, radius: float) -> float:
     return 2.0 * radius * math.sin(half_angle)
 
 
+def pinion_flank_length(geometry: GearPairGeometry) -> float:
+    """Profile length (m) of a pinion flank from the root to the tip circle: the
+    straight part below the base circle (if any) and the involute arc
+    ``r_b phi_a^2 / 2`` above it (as :func:`spall_pocket` measures a spall)."""
+    g = geometry
+    rb, ra, rf = g.base_radius1, g.tip_radius1, g.root_radius1
+    straight = 0.0
+    if rf < rb:
+        hb = rb * math.sin(g.half_tooth_angle1)
+        straight = rb * math.cos(g.half_tooth_angle1) - math.sqrt(rf**2 - hb**2)
+    return straight + 0.5 * rb * ((ra / rb) ** 2 - 1.0)
+
+
 def check_spall_geometry(geometry: GearPairGeometry, spall: SpallFault) -> None:
     """Raise :class:`ConfigError` for a spall that cannot exist on the tooth.
+
+    Longer than the whole flank (root to tip circle along the profile) it
+    cannot be under any reading of its position. (One that runs past the tip
+    from its position is cut at the tip, as is the paper's own spall under
+    today's reading of L: 1.36 of its 2 mm lie on the tooth; the reading is
+    issue 10's to choose, so that is not refused here.)
 
     A pocket at least as deep as the tooth is thick would go through it: the
     depth is measured against the tooth's chordal thickness at the spall's
@@ -401,6 +420,12 @@ def check_spall_geometry(geometry: GearPairGeometry, spall: SpallFault) -> None:
     pocket = spall_pocket(geometry, spall)
     if pocket is None:
         return
+    flank = pinion_flank_length(geometry)
+    if spall.length > flank:
+        raise ConfigError(
+            f"fault.spall.length = {spall.length!r} is out of range: allowed <= {flank:.4g} m, "
+            "the pinion flank's whole profile from the root to the tip circle"
+        )
     thickness = pinion_tooth_thickness(geometry, pocket.r_high)
     if spall.depth >= thickness:
         raise ConfigError(
