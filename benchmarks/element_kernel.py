@@ -27,6 +27,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import frozen_dynamics as frozen  # noqa: E402
 
 from gearbox_sim_ros.model import GearboxConfig, GearboxSimulator  # noqa: E402
+from gearbox_sim_ros.model.numerics import DISPLACEMENT_BOUND  # noqa: E402
 
 
 def main() -> int:
@@ -55,11 +56,13 @@ def main() -> int:
     pos_old = np.array([start.history_pos], dtype=np.int64)
     out_old = np.empty((n, frozen.N_RAW))
     no_states = np.empty((0, frozen.N_STATE + frozen.N_PHASES))
+    # the same step for both: the simulator's (chosen from the model, 2 per sample here)
 
     def run_frozen() -> np.ndarray:
         frozen.advance(
-            y_old, phases_old, p_old, table, cos_off, sin_off, sig.time_step,
-            sig.steps_per_sample, n, fir, history_old, pos_old, out_old, no_states,
+            y_old, phases_old, p_old, table, cos_off, sin_off, sim.time_step,
+            sim.steps_per_sample, n, fir, history_old, pos_old, out_old, no_states,
+            DISPLACEMENT_BOUND,
         )  # fmt: skip
         return out_old[:, :4].copy()
 

@@ -1,8 +1,9 @@
 """FROZEN REFERENCE, not used by the package: the hand-inlined 18-DOF kernel as it
-was before the model was assembled from elements (commit d41b326,
-``gearbox_sim_ros/model/dynamics.py``), kept only as the speed reference of
-``benchmarks/element_kernel.py``. Do not edit it to follow the model; a
-physics change shows up as a deviation in that benchmark, which is expected.
+was before the model was assembled from elements (``gearbox_sim_ros/model/dynamics.py``
+at h/integrity-model 094d397: the integrity fixes in, the divergence guard
+included), kept only as the speed reference of ``benchmarks/element_kernel.py``.
+Do not edit it to follow the model; a physics change shows up as a deviation
+in that benchmark, which is expected.
 
 The 18-degree-of-freedom equations of motion and the compiled RK4 stepper.
 
@@ -333,8 +334,16 @@ def advance(
     history_pos: np.ndarray,
     out: np.ndarray,
     states: np.ndarray,
-) -> None:
+    bound: float,
+) -> int:
     """Advance ``n_samples`` output samples with classical RK4.
+
+    Returns -1, or the index of the first sample after which the divergence
+    guard fired: a state that is not finite, or a transmission error, shaft
+    deflection (gear centre to inner race) or bearing deflection (inner race
+    to housing) beyond ``bound`` (m). Then it stops at once; ``y``, ``phases``,
+    ``history`` and ``out`` from that sample on are garbage and the caller
+    restores its own copy.
 
     Everything it calls is inlined by numba (``inline="always"``), so its
     machine code depends on its own source only. A separately compiled callee
@@ -370,6 +379,11 @@ def advance(
         inc_full[2 * k + 1] = math.sin(omega[k] * dt)
     pos = history_pos[0]
     record = states.shape[0] > 0
+    # the guard tests the exponent bits: with fastmath the compiler may assume
+    # every float is finite and fold math.isfinite (or x != x) away
+    y_bits = y.view(np.int64)
+    exponent = np.int64(0x7FF0000000000000)
+    status = -1
     for sample in range(n_samples):
         for _ in range(steps_per_sample):
             phi = phases[PH_PINION]
@@ -429,7 +443,21 @@ def advance(
                 states[sample, i] = y[i]
             for k in range(N_PHASES):
                 states[sample, N_STATE + k] = phases[k]
+        # divergence guard, once per output sample (the state of its last step)
+        non_finite = 0
+        for i in range(N_STATE):
+            non_finite |= (y_bits[i] & exponent) == exponent
+        if non_finite:
+            status = sample
+            break
+        worst = abs(raw[C_TE])
+        for a, b in ((0, 6), (1, 7), (3, 12), (4, 13), (6, 8), (7, 9), (12, 14), (13, 15)):
+            worst = max(worst, abs(y[a] - y[b]))
+        if worst > bound:
+            status = sample
+            break
     history_pos[0] = pos
+    return status
 
 
 # ---------------------------------------------------------------- frozen set-up

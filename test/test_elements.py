@@ -25,7 +25,7 @@ from gearbox_sim_ros.model import (
 from gearbox_sim_ros.model.assemble import cache_directory
 from gearbox_sim_ros.model.drivetrain import studied_pinion_torque
 from gearbox_sim_ros.model.elements import SpringDamper
-from gearbox_sim_ros.model.linearise import stiffest_mode
+from gearbox_sim_ros.model.numerics import stiffest_mode
 
 DATA = Path(__file__).parent / "data"
 REPO = Path(__file__).resolve().parent.parent

@@ -86,6 +86,16 @@ def mesh_models(config: GearboxConfig) -> list[MeshStiffness]:
                                                                    config.gears)]  # fmt: skip
 
 
+def describe_config(config: GearboxConfig) -> ModelDescription:
+    """The description of ``config`` with its own tables (the studied pair's spalled
+    if ``config.fault.spall`` is active), before any simulator exists."""
+    models = mesh_models(config)
+    tables = [m.table(None) for m in models]
+    if config.fault.spall.active:
+        tables[-1] = models[-1].table(config.fault.spall)
+    return describe(config, tables)
+
+
 def describe(config: GearboxConfig, tables: list[StiffnessTable]) -> ModelDescription:
     """The description of ``config``'s gear train; ``tables[j]`` is stage j's stiffness."""
     train = Train.from_config(config)

@@ -13,10 +13,12 @@ Operating point and faults may change between chunks with
 :meth:`GearboxSimulator.update`; geometry and sampling are fixed for the life
 of a simulator.
 
-Output sampling: the model is integrated at ``steps_per_sample`` times the
-sample rate and decimated by a linear-phase FIR (Kaiser window, pass band to
-0.4 fs, at least ``FIR_STOPBAND_DB`` down from 0.6 fs, so nothing that folds
-into the pass band survives). Every channel goes through the same filter, so
+Output sampling: the model is integrated with the step its stiffest mode
+allows (:func:`.numerics.choose_time_step`: a whole number
+``steps_per_sample`` of steps per output sample, whatever the sample rate)
+and decimated by a linear-phase FIR (Kaiser window, pass band to 0.4 fs, at
+least ``FIR_STOPBAND_DB`` down from 0.6 fs, so nothing that folds into the
+pass band survives). Every channel goes through the same filter, so
 all channels share one fixed delay of ``filter_delay`` seconds, like the
 anti-alias filter of a real acquisition system.
 """
@@ -26,18 +28,19 @@ from __future__ import annotations
 import copy
 import dataclasses
 import json
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 from scipy import optimize, signal
 
-from . import bearings, drivetrain
+from . import bearings, drivetrain, numerics
 from .assemble import Kernel, kernel_for
 from .config import ConfigError, CrackFault, GearboxConfig, OperatingPoint, SpallFault, validate
 from .description import ModelDescription
 from .drivetrain import ACCEL_CHANNELS, SPEED_TIME_CONSTANT
-from .elements import BallBearing, GearMesh
+from .elements import BallBearing, Brake, GearMesh, Motor
 from .geometry import GearPairGeometry, characteristic_frequencies
 from .stiffness import StiffnessTable
 
@@ -48,17 +51,31 @@ __all__ = [
     "GearboxSimulator",
     "SimulationError",
     "SimulatorState",
+    "StaticEquilibriumError",
 ]
 
 MESH_CHANNELS = ("mesh_force", "mesh_stiffness", "transmission_error")
 MESH_UNITS = ("N", "N/m", "m")
 FIR_STOPBAND_DB = 80.0
-#: transmission errors, shaft and bearing deflections beyond this end a run (m)
-DISPLACEMENT_BOUND = 1e-3
 
 
 class SimulationError(RuntimeError):
     """The model could not produce a physical result for a configuration."""
+
+
+#: a start is accepted when its largest residual force is below this fraction
+#: of the static mesh force T_1 / r_b1
+STATIC_RESIDUAL = 1e-6
+#: model time of the damped settling run at rest (s): the slowest decay, the
+#: housings' (~150 Hz, zeta ~0.1), is 1e-6 in ~0.13 s
+SETTLING_TIME = 0.5
+#: the settling run may overshoot past the guard's bound on its way (a load
+#: applied at once); it only stops on a non-finite state or beyond this (m)
+SETTLING_BOUND = 1.0
+
+
+class StaticEquilibriumError(SimulationError):
+    """No static equilibrium could be found for a configuration."""
 
 
 class DivergenceError(SimulationError):
@@ -213,7 +230,11 @@ class GearboxSimulator:
         self._stiffness_models = drivetrain.mesh_models(config)
         self._healthy_tables = [m.table(None) for m in self._stiffness_models]
         self.healthy_mean_stiffness = float(self._healthy_tables[-1].mean)
-        self._fir = design_decimation_filter(config.signal.steps_per_sample)
+        # the step from the healthy model (faults only soften it), fixed for life
+        self._time_step, self._steps_per_sample = numerics.choose_time_step(
+            config, drivetrain.describe(config, self._healthy_tables)
+        )
+        self._fir = design_decimation_filter(self._steps_per_sample)
         self._set_config(config)
         self._kernel: Kernel = kernel_for(self._description)
         self._ball_cos, self._ball_sin = Kernel.ball_trig(self._description)
@@ -250,9 +271,24 @@ class GearboxSimulator:
         return self._sample_index / self.sample_rate
 
     @property
+    def static_state(self) -> np.ndarray:
+        """Copy of the static equilibrium the run started from (before the warm-up)."""
+        return self._static_state.copy()
+
+    @property
+    def time_step(self) -> float:
+        """Integrator step (s), chosen by :func:`.numerics.choose_time_step`."""
+        return self._time_step
+
+    @property
+    def steps_per_sample(self) -> int:
+        """Integrator steps per output sample (the decimation ratio)."""
+        return self._steps_per_sample
+
+    @property
     def filter_delay(self) -> float:
         """Delay of the anti-alias filter, the same on every channel (s)."""
-        return (len(self._fir) - 1) / 2 * self._config.signal.time_step
+        return (len(self._fir) - 1) / 2 * self._time_step
 
     @property
     def stiffness_table(self) -> StiffnessTable:
@@ -312,6 +348,7 @@ class GearboxSimulator:
         self._rng = np.random.default_rng(self._config.signal.seed)
         self._phases = np.zeros(self._kernel.n_phases)
         self._y = self._static_equilibrium()
+        self._static_state = self._y.copy()
         n_taps = len(self._fir)
         self._history = np.zeros((2 * n_taps, self._kernel.n_raw))
         self._history_pos = np.zeros(1, dtype=np.int64)
@@ -334,48 +371,227 @@ class GearboxSimulator:
         the integrator uses, for reference solvers and checks.
         """
         n_phases = self._kernel.n_phases
-        phases = self._phases + self._params[:n_phases] * elapsed
+        return self._derivative_at(y, self._phases + self._params[:n_phases] * elapsed)
+
+    def _derivative_at(
+        self, y: np.ndarray, phases: np.ndarray, params: np.ndarray | None = None
+    ) -> np.ndarray:
+        """Time derivative of ``y`` at the nominal ``phases`` (rad)."""
         trig = np.column_stack((np.cos(phases), np.sin(phases))).ravel()
         dydt = np.empty(self._kernel.n_state)
         scratch = np.empty(self._kernel.n_raw)
         self._kernel.module.rhs(
-            np.ascontiguousarray(y, dtype=np.float64), phases, trig, self._params,
-            self._table_values, self._ball_cos, self._ball_sin, dydt, scratch,
+            np.ascontiguousarray(y, dtype=np.float64), np.ascontiguousarray(phases, dtype=float),
+            trig, self._params if params is None else params, self._table_values,
+            self._ball_cos, self._ball_sin, dydt, scratch,
         )  # fmt: skip
         return dydt
 
-    def _static_equilibrium(self) -> np.ndarray:
-        """Positions where every force balances at rest.
+    def _accelerations(self, y: np.ndarray) -> np.ndarray:
+        """Accelerations at rest at the start (every nominal phase 0, as the
+        static equilibrium and the run's start take them)."""
+        n_dof = self._description.layout.n_dof
+        return self._derivative_at(y, np.zeros(self._kernel.n_phases))[n_dof:]
 
-        The rigid-body rotation is neutral, so the last shaft's angle is held
-        at 0 and its torque balance, which repeats the others', is dropped.
+    # ------------------------------------------------------------ static start
+
+    def _fixed_rotation(self) -> int:
+        """The rotation held at 0: the last shaft's (the rigid-body rotation is
+        neutral, so its torque balance repeats the others' and is dropped)."""
+        meshes = self._description.elements_of(GearMesh)
+        return self._description.layout.index(meshes[-1].driven, "rotation")
+
+    def _static_equilibrium(self) -> np.ndarray:
+        """Positions where every force balances at rest (last shaft's angle held at 0).
+
+        Solved by Powell's hybrid method, then Levenberg-Marquardt if that does
+        not converge (the bearings' clearance and the tabulated mesh stiffness
+        make the residual only piecewise smooth, and hybr stalls at some crack
+        angles); if neither does, in load steps, then a damped settling run at
+        rest from the best guess, polished by the root finder. A start whose
+        residual force is not below :data:`STATIC_RESIDUAL` of the static mesh
+        force raises :class:`StaticEquilibriumError`, and one whose static
+        transmission error or deflections leave no room for vibration inside
+        the divergence guard's bound raises :class:`ConfigError`.
         """
         d = self._description
         layout = d.layout
-        n_dof = layout.n_dof
-        meshes = d.elements_of(GearMesh)
-        fixed = layout.index(meshes[-1].driven, "rotation")
-        free = np.array([i for i in range(n_dof) if i != fixed])
-        masses = layout.inertias()[free]
-        y = np.zeros(layout.n_state)
+        fixed = self._fixed_rotation()
+        free = np.array([i for i in range(layout.n_dof) if i != fixed])
+        guess = np.zeros(layout.n_state)
         # start from each mesh's deflection under the nominal load, output side first
+        meshes = d.elements_of(GearMesh)
         torques = [self._config.operating.load_torque]
         for mesh in meshes[:-1]:
             torques.append(torques[-1] * mesh.base_radius_driven / mesh.base_radius_driver)
         for mesh, torque in zip(reversed(meshes), reversed(torques), strict=True):
             delta = torque / mesh.base_radius_driver / mesh.table[0]
-            driven = y[layout.index(mesh.driven, "rotation")]
-            y[layout.index(mesh.driver, "rotation")] = (
+            driven = guess[layout.index(mesh.driven, "rotation")]
+            guess[layout.index(mesh.driver, "rotation")] = (
                 delta / mesh.sense - mesh.base_radius_driven * driven
             ) / mesh.base_radius_driver
+        tolerance = STATIC_RESIDUAL * self._static_mesh_force()
+        best = guess
+        linear = self._linear_static_guess(free)
+        attempts = (
+            lambda: self._solve_static(guess, free, "hybr"),
+            lambda: self._solve_static(linear, free, "hybr"),
+            lambda: self._solve_static(linear, free, "lm"),
+            lambda: self._solve_in_load_steps(linear, free),
+            lambda: self._solve_static(self._settle_at_rest(linear), free, "lm"),
+        )
+        for attempt in attempts:
+            y = attempt()
+            if self.static_residual(y) < self.static_residual(best):
+                best = y
+            if self.static_residual(best) < tolerance:
+                self._check_static_room(best)
+                return best
+        raise StaticEquilibriumError(
+            f"no static equilibrium found: residual force {self.static_residual(best):.3g} N "
+            f"after root finding, load stepping and a damped settling run (allowed < "
+            f"{tolerance:.3g} N, "
+            f"{STATIC_RESIDUAL:g} of the static mesh force); configuration: "
+            f"{configuration_text(self._config)}"
+        )
+
+    def _linear_static_guess(self, free: np.ndarray) -> np.ndarray:
+        """Static deflections of the linearised model (:mod:`.numerics`, every
+        element as at rest at the start): gravity, the motor and brake torques
+        and the whirl offsets; a start inside the meshes' contact."""
+        d = self._description
+        layout = d.layout
+        _, stiffness, _ = numerics.linearised_matrices(d, static=True)
+        load = np.zeros(layout.n_dof)
+        for i in layout.translations():  # gravity along -x
+            load[i] = -layout.inertias()[i] * d.gravity
+        for element in d.elements:
+            if isinstance(element, Motor | Brake):
+                load[layout.index(element.body, "rotation")] += element.parameters()["torque"]
+            elif isinstance(element, GearMesh):
+                # delta = u . y - e, e = whirl cos(phase) = whirl at the start
+                for u, k, _ in element.linear_terms(layout, static=True):
+                    load += k * element.whirl * u
+        y = np.zeros(layout.n_state)
+        y[free] = np.linalg.solve(stiffness[np.ix_(free, free)], load[free])
+        return y
+
+    def _solve_in_load_steps(self, guess: np.ndarray, free: np.ndarray) -> np.ndarray:
+        """Continuation in the load: the equilibrium at 1/64 of it, then each
+        doubling from the last, up to the full load (a heavy load applied at
+        once sends the root finder off the mesh's contact)."""
+        full = self._params
+        y = guess
+        try:
+            for fraction in (1 / 64, 1 / 16, 1 / 4, 1 / 2, 1.0):
+                load = self._config.operating.load_torque * fraction
+                operating = dataclasses.replace(self._config.operating, load_torque=load)
+                # not validated: a step may lie below the accepted range
+                stepped = dataclasses.replace(self._config, operating=operating)
+                self._params = self._kernel.parameter_vector(
+                    drivetrain.describe(stepped, self._tables)
+                )
+                y = self._solve_static(y, free, "hybr")
+                if self.static_residual(y) > STATIC_RESIDUAL * self._static_mesh_force():
+                    y = self._solve_static(y, free, "lm")
+        finally:
+            self._params = full
+        return y
+
+    def _static_mesh_force(self) -> float:
+        """The studied mesh's static force (N): its pinion's torque over its base radius."""
+        return drivetrain.studied_pinion_torque(self._config) / self.geometry.base_radius1
+
+    def _solve_static(self, start: np.ndarray, free: np.ndarray, method: str) -> np.ndarray:
+        n_dof = self._description.layout.n_dof
+        masses = self._description.inertias()[free]
+        y = start.copy()
+        y[n_dof:] = 0.0
 
         def residual(x: np.ndarray) -> np.ndarray:
-            y[free] = x * 1e-6
-            return self.derivative(y)[n_dof:][free] * masses
+            y[free] = x * 1e-6  # in micrometres (and microradians): well scaled
+            return self._accelerations(y)[free] * masses
 
-        solution = optimize.root(residual, y[free] * 1e6, method="hybr", tol=1e-12)
+        solution = optimize.root(residual, start[free] * 1e6, method=method, tol=1e-12)
         y[free] = solution.x * 1e-6
         return y
+
+    def static_residual(self, y: np.ndarray) -> float:
+        """Largest net force (N) on any body of state ``y`` at rest at the start
+        (nominal phases 0), torques as forces at the base circles of their
+        meshes, the last shaft's torque left out (see above)."""
+        d = self._description
+        layout = d.layout
+        at_rest = y.copy()
+        at_rest[layout.n_dof :] = 0.0
+        forces = self._accelerations(at_rest) * d.inertias()
+        radius: dict[int, float] = {}
+        for mesh in d.elements_of(GearMesh):
+            radius.setdefault(layout.index(mesh.driver, "rotation"), mesh.base_radius_driver)
+            radius.setdefault(layout.index(mesh.driven, "rotation"), mesh.base_radius_driven)
+        for i, r in radius.items():
+            forces[i] /= r
+        forces[self._fixed_rotation()] = 0.0
+        return float(np.max(np.abs(forces))) if np.all(np.isfinite(forces)) else math.inf
+
+    def _remove_rigid_rotation(self, y: np.ndarray) -> None:
+        """Turn every shaft along the rigid-body rotation (no force changes) so
+        that the last shaft's angle is 0 again."""
+        layout = self._description.layout
+        meshes = self._description.elements_of(GearMesh)
+        shift = {meshes[-1].driven: -y[self._fixed_rotation()]}
+        for mesh in reversed(meshes):  # r_b1 dtheta_1 + r_b2 dtheta_2 = 0 on each mesh
+            shift[mesh.driver] = -mesh.base_radius_driven * shift[mesh.driven] / (
+                mesh.base_radius_driver
+            )
+        for body, delta in shift.items():
+            y[layout.index(body, "rotation")] += delta
+
+    def _settle_at_rest(self, start: np.ndarray) -> np.ndarray:
+        """Integrate the model at rest (no rotation) until it stops moving.
+
+        The nominal speeds are set to zero, so the meshes and the crack stay
+        where they are at angle 0 and the damping brings every body to its
+        static position; the neutral rigid-body rotation is then taken out so
+        the last shaft's angle is 0 again.
+        """
+        k = self._kernel
+        p = self._params.copy()
+        p[: k.n_phases] = 0.0
+        for mesh in self._description.elements_of(GearMesh):
+            p[k.params.offsets[(mesh.name, "whirl_rate")]] = 0.0  # -whirl * speed
+        y = start.copy()
+        phases = np.zeros(k.n_phases)
+        fir = np.ones(1)
+        history = np.zeros((2, k.n_raw))
+        history_pos = np.zeros(1, dtype=np.int64)
+        steps = 64
+        blocks = max(1, round(SETTLING_TIME / (steps * self._time_step)))
+        out = np.empty((blocks, k.n_raw))
+        bad = k.module.advance(
+            y, phases, p, self._table_values, self._ball_cos, self._ball_sin,
+            self._time_step, steps, blocks, fir, history, history_pos, out, np.empty((0, 1)),
+            SETTLING_BOUND,
+        )  # fmt: skip
+        if bad >= 0:
+            return start
+        self._remove_rigid_rotation(y)
+        y[self._description.layout.n_dof :] = 0.0
+        return y
+
+    def _check_static_room(self, y: np.ndarray) -> None:
+        """Reject a start whose static displacements leave no room for vibration."""
+        allowed = numerics.STATIC_FRACTION_OF_BOUND * numerics.DISPLACEMENT_BOUND
+        values = self._kernel.module.guard_values(y, self._params)
+        name, value = max(values, key=lambda item: abs(item[1]))
+        if abs(value) > allowed:
+            raise ConfigError(
+                f"operating.load_torque = {self._config.operating.load_torque!r} is out of range "
+                f"for this gearbox: its static {name} would be {value * 1e3:.3g} mm, allowed "
+                f"<= {allowed * 1e3:g} mm (half the divergence guard's "
+                f"{numerics.DISPLACEMENT_BOUND * 1e3:g} mm, to leave room for the vibration); "
+                f"configuration: {configuration_text(self._config)}"
+            )
 
     # ------------------------------------------------------------ diagnostics
 
@@ -472,15 +688,15 @@ class GearboxSimulator:
             self.restore(saved)
 
     def _integrate(self, n_samples: int, record_states: bool) -> tuple[np.ndarray, np.ndarray]:
-        sig = self._config.signal
         k = self._kernel
         out = np.empty((n_samples, k.n_raw))
         states = np.empty((n_samples if record_states else 0, k.n_state + k.n_phases))
         saved = (self._y.copy(), self._phases.copy(), self._history.copy(), self._history_pos[0])
         bad = k.module.advance(
             self._y, self._phases, self._params, self._table_values,
-            self._ball_cos, self._ball_sin, sig.time_step, sig.steps_per_sample, n_samples,
-            self._fir, self._history, self._history_pos, out, states, DISPLACEMENT_BOUND,
+            self._ball_cos, self._ball_sin, self._time_step, self._steps_per_sample, n_samples,
+            self._fir, self._history, self._history_pos, out, states,
+            numerics.DISPLACEMENT_BOUND,
         )  # fmt: skip
         if bad >= 0:
             reason = self._divergence_reason(self._y)
@@ -507,7 +723,7 @@ class GearboxSimulator:
         name, value = max(values, key=lambda item: abs(item[1]))
         return (
             f"{name} {value * 1e3:.4g} mm is beyond the physical bound "
-            f"+-{DISPLACEMENT_BOUND * 1e3:g} mm"
+            f"+-{numerics.DISPLACEMENT_BOUND * 1e3:g} mm"
         )
 
     def advance(self, n_samples: int, record_states: bool = False) -> SimulationChunk:

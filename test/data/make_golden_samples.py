@@ -4,7 +4,7 @@ Run it with the implementation that is to be the reference importable, e.g. a
 checkout of the reference commit on PYTHONPATH::
 
     git archive <commit> gearbox_sim_ros | tar -x -C /tmp/reference
-    PYTHONPATH=/tmp/reference python test/data/make_golden_samples.py
+    PYTHONPATH=/tmp/reference python test/data/make_golden_samples.py "<commit>"
 
 Per case: 0.2 s after the default 0.1 s warm-up at the paper's operating point,
 every ``STRIDE``-th output sample of the four accelerations, the mesh force and
@@ -52,12 +52,11 @@ def main() -> int:
         for key, value in samples(config).items():
             arrays[f"{name}/{key}"] = value
     source = Path(sys.modules["gearbox_sim_ros"].__file__).parent
-    try:
-        commit = subprocess.run(["git", "-C", str(source), "rev-parse", "HEAD"],
-                                capture_output=True, text=True).stdout.strip()  # fmt: skip
-    except OSError:
-        commit = ""
-    arrays["reference"] = np.array(f"{source} {commit}".strip())
+    # which implementation made them: the commit given, else the checkout's own
+    commit = sys.argv[1] if len(sys.argv) > 1 else subprocess.run(
+        ["git", "-C", str(source), "rev-parse", "HEAD"], capture_output=True, text=True
+    ).stdout.strip()  # fmt: skip
+    arrays["reference"] = np.array(commit or str(source))
     np.savez_compressed(out, stride=STRIDE, duration=DURATION, **arrays)
     print(f"wrote {out} ({out.stat().st_size / 1024:.0f} KiB) from {source}")
     return 0

@@ -114,7 +114,9 @@ class BallBearing:
     def parameters(self) -> dict[str, float]:
         return {"stiffness": self.stiffness, "damping": self.damping, "clearance": self.clearance}
 
-    def linear_terms(self, layout: DofLayout) -> list[tuple[np.ndarray, float, float]]:
+    def linear_terms(
+        self, layout: DofLayout, static: bool = False
+    ) -> list[tuple[np.ndarray, float, float]]:
         """``(u, k, c)`` per axis, at its stiffest under ``radial_load_bound``.
 
         Hertz ``F = K delta^1.5`` has the slope ``1.5 K^(2/3) F^(1/3)``; taken for

@@ -64,7 +64,9 @@ class Element(Protocol):
         """Write its force law into the kernel through ``out``."""
         ...
 
-    def linear_terms(self, layout: DofLayout) -> list[tuple[np.ndarray, float, float]]:
+    def linear_terms(
+        self, layout: DofLayout, static: bool = False
+    ) -> list[tuple[np.ndarray, float, float]]:
         """Its linearisation at its stiffest: ``(u, k, c)`` terms, each adding
         ``k u u^T`` and ``c u u^T`` to the stiffness and damping matrices."""
         ...

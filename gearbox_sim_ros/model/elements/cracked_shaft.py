@@ -63,14 +63,18 @@ class CrackedShaft:
             "sin_theta": math.sin(self.initial_angle),
         }
 
-    def linear_terms(self, layout: DofLayout) -> list[tuple[np.ndarray, float, float]]:
-        """``(u, k, c)`` in x and y, uncracked (the stiffest the shaft gets)."""
+    def linear_terms(
+        self, layout: DofLayout, static: bool = False
+    ) -> list[tuple[np.ndarray, float, float]]:
+        """``(u, k, c)`` in x and y: uncracked (the stiffest the shaft gets), or
+        (``static``) with the crack as open as it is at phase 0, where a run starts."""
+        opening = 0.5 * (1.0 + math.cos(self.initial_angle)) if static else 0.0
         terms = []
-        for q in ("x", "y"):
+        for q, dk in (("x", self.delta_kx), ("y", self.delta_ky)):
             u = np.zeros(layout.n_dof)
             u[layout.index(self.gear, q)] = 1.0
             u[layout.index(self.race, q)] = -1.0
-            terms.append((u, self.stiffness, self.damping))
+            terms.append((u, self.stiffness - opening * dk, self.damping))
         return terms
 
     def emit(self, out: Emitter) -> None:

@@ -36,7 +36,9 @@ class Motor:
     def parameters(self) -> dict[str, float]:
         return {"torque": self.sense * self.torque, "speed_slope": self.speed_slope}
 
-    def linear_terms(self, layout: DofLayout) -> list[tuple[np.ndarray, float, float]]:
+    def linear_terms(
+        self, layout: DofLayout, static: bool = False
+    ) -> list[tuple[np.ndarray, float, float]]:
         """The speed-torque slope is a damper on the rotation."""
         u = np.zeros(layout.n_dof)
         u[layout.index(self.body, "rotation")] = 1.0
@@ -65,7 +67,9 @@ class Brake:
     def parameters(self) -> dict[str, float]:
         return {"torque": -self.sense * self.torque}
 
-    def linear_terms(self, layout: DofLayout) -> list[tuple[np.ndarray, float, float]]:
+    def linear_terms(
+        self, layout: DofLayout, static: bool = False
+    ) -> list[tuple[np.ndarray, float, float]]:
         return []  # a constant torque
 
     def emit(self, out: Emitter) -> None:

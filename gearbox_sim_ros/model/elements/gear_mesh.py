@@ -115,8 +115,11 @@ class GearMesh:
             "whirl_rate": -self.whirl * self.phase_speed,
         }
 
-    def linear_terms(self, layout: DofLayout) -> list[tuple[np.ndarray, float, float]]:
-        """``(u, k, c)`` along the transmission error, at the table's largest stiffness."""
+    def linear_terms(
+        self, layout: DofLayout, static: bool = False
+    ) -> list[tuple[np.ndarray, float, float]]:
+        """``(u, k, c)`` along the transmission error, at the table's largest
+        stiffness (``static``: at its first entry, where a run starts)."""
         u = np.zeros(layout.n_dof)
         nx, ny = self.line_of_action
         u[layout.index(self.driven, "x")] += nx
@@ -125,7 +128,8 @@ class GearMesh:
         u[layout.index(self.driver, "y")] -= ny
         u[layout.index(self.driver, "rotation")] += self.sense * self.base_radius_driver
         u[layout.index(self.driven, "rotation")] += self.sense * self.base_radius_driven
-        return [(u, float(np.max(self.table)), self.damping)]
+        k = float(self.table[0]) if static else float(np.max(self.table))
+        return [(u, k, self.damping)]
 
     def emit(self, out: Emitter) -> None:
         p, g = self.driver, self.driven

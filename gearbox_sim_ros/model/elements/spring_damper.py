@@ -51,7 +51,9 @@ class SpringDamper:
     def parameters(self) -> dict[str, float]:
         return {"stiffness": self.stiffness, "damping": self.damping}
 
-    def linear_terms(self, layout: DofLayout) -> list[tuple[np.ndarray, float, float]]:
+    def linear_terms(
+        self, layout: DofLayout, static: bool = False
+    ) -> list[tuple[np.ndarray, float, float]]:
         """``(u, k, c)`` per coordinate: the element adds ``k u u^T`` and ``c u u^T``
         to the linearised stiffness and damping matrices."""
         terms = []
