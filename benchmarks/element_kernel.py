@@ -97,7 +97,10 @@ def main() -> int:
           f"{1e3 * statistics.median(old_times):.2f})")  # fmt: skip
     print(f"  generated element kernel   : {new_ms:7.2f}  (median "
           f"{1e3 * statistics.median(new_times):.2f})")  # fmt: skip
-    print(f"  ratio generated / frozen   : {new_ms / old_ms:7.3f}  (< 1: the new one is faster)")
+    paired = [n / o for n, o in zip(new_times, old_times, strict=True)]
+    print(f"  ratio generated / frozen   : {new_ms / old_ms:7.3f} of the best rounds, "
+          f"{statistics.median(paired):.3f} median of the rounds paired (< 1: the new "
+          "one is faster)")  # fmt: skip
     print(f"  max relative deviation of the accelerations: {deviation:.2e}")
     print(f"  generated kernel: {sim.kernel_path}")
     return 0

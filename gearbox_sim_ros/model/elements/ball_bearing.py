@@ -49,19 +49,26 @@ def bearing_force(
     ``ball_cos``, ``ball_sin``: cos and sin of each ball's offset ``2 pi i / N_b``
     from the cage angle.
     """
+    # in the cage's frame the ball directions are the fixed offsets: turn the
+    # relative motion into it once, not every ball's direction out of it
+    ax = dx * cos_cage + dy * sin_cage
+    ay = dy * cos_cage - dx * sin_cage
+    vx = dvx * cos_cage + dvy * sin_cage
+    vy = dvy * cos_cage - dvx * sin_cage
     fx = 0.0
     fy = 0.0
     # branch-free so the loop over balls vectorises: a ball off its race gives 0.
     # The trip count comes from the array at run time: one known at compile time
     # (or read from the parameters) made this ~15 % slower (unrolled, not vectorised)
     for i in range(ball_cos.shape[0]):
-        c = cos_cage * ball_cos[i] - sin_cage * ball_sin[i]
-        s = sin_cage * ball_cos[i] + cos_cage * ball_sin[i]
-        force = ball_contact_force(dx * c + dy * s, dvx * c + dvy * s, stiffness, damping,
+        c = ball_cos[i]
+        s = ball_sin[i]
+        force = ball_contact_force(ax * c + ay * s, vx * c + vy * s, stiffness, damping,
                                    clearance)  # fmt: skip
         fx += force * c
         fy += force * s
-    return fx, fy
+    # and the sum back out of the cage's frame
+    return fx * cos_cage - fy * sin_cage, fx * sin_cage + fy * cos_cage
 
 
 @nb.njit(cache=True, fastmath=True, error_model="numpy")
