@@ -144,14 +144,33 @@ def test_description_rejects_unknown_bodies():
 
 
 def test_mesh_force_per_tooth_pair_sums_to_the_mesh_force():
-    sim = GearboxSimulator(GearboxConfig().with_spall(**dataclasses.asdict(PAPER_SPALL)),
-                           warmup=0.02)  # fmt: skip
-    chunk = sim.run(0.05)
+    """Per-pair forces by the mesh's laws from recorded states; their sum equals the
+    mesh force evaluated independently (the TE formula of physics.md s.6 and the
+    stiffness table's own interpolation), one or two pairs carry it."""
+    config = GearboxConfig().with_spall(**dataclasses.asdict(PAPER_SPALL))
+    sim = GearboxSimulator(config, warmup=0.02)
+    chunk = sim.run(0.05, record_states=True)
     pairs = sim.mesh_pair_forces(chunk)
     assert pairs.shape == (chunk.n_samples, 25)
-    np.testing.assert_allclose(pairs.sum(axis=1), chunk.mesh_force, rtol=1e-12, atol=1e-9)
+    q, phi = chunk.states, chunk.phases[:, 0]
+    n = 18
+    alpha = config.gears.pressure_angle
+    rb1, rb2 = sim.geometry.base_radius1, sim.geometry.base_radius2
+    mesh = sim.description.element("mesh")
+
+    def te(z: np.ndarray) -> np.ndarray:  # pinion x, y, theta = 0, 1, 2; gear = 3, 4, 5
+        return (z[:, 3] - z[:, 0]) * np.cos(alpha) + (z[:, 1] - z[:, 4]) * np.sin(alpha) + (
+            rb1 * z[:, 2] + rb2 * z[:, 5]
+        )
+
+    delta = te(q[:, :n]) - mesh.whirl * np.cos(phi)
+    rate = te(q[:, n:]) + mesh.whirl * mesh.phase_speed * np.sin(phi)
+    k = sim.stiffness_table.at(phi + q[:, 2])
+    force = np.where(delta > 0, np.maximum(k * delta + mesh.damping * rate, 0.0), 0.0)
+    assert force.mean() == pytest.approx(20.0 / rb1, rel=0.05)
+    np.testing.assert_allclose(pairs.sum(axis=1), force, rtol=1e-9, atol=1e-9)
     loaded = np.count_nonzero(pairs > 0.0, axis=1)
-    assert set(np.unique(loaded)) <= {1, 2} and {1, 2} <= set(np.unique(loaded))
+    assert set(np.unique(loaded)) == {1, 2}
 
 
 # ---------------------------------------------------------------- the test rig

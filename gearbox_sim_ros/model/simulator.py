@@ -623,8 +623,14 @@ class GearboxSimulator:
         return np.stack(loads, axis=1)
 
     def mesh_pair_forces(self, chunk: SimulationChunk) -> np.ndarray:
-        """Force carried by each tooth pair of the studied mesh (N), ``(n, pinion teeth)``."""
-        return self._studied_mesh().pair_forces(chunk.mesh_force, chunk.pinion_angle)
+        """Force carried by each tooth pair of the studied mesh (N), ``(n, pinion
+        teeth)``, from a chunk simulated with ``record_states=True``, by the
+        mesh's own laws (:meth:`.elements.GearMesh.pair_forces`)."""
+        if chunk.states is None or chunk.phases is None:
+            raise ValueError("mesh_pair_forces needs a chunk simulated with record_states=True")
+        mesh = self._studied_mesh()
+        phase = chunk.phases[:, self._description.phase_index(mesh.phase)]
+        return mesh.pair_forces(chunk.states, phase, self._description.layout)
 
     def _studied_mesh(self) -> GearMesh:
         return [m for m in self._description.elements_of(GearMesh) if m.channels][0]

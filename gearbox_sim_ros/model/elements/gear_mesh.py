@@ -171,18 +171,57 @@ class GearMesh:
             out.channel(f"{self.name}.stiffness", k)
             out.channel(f"{self.name}.transmission_error", delta)
 
-    def pair_forces(self, force: np.ndarray, driver_angle: np.ndarray) -> np.ndarray:
-        """Force carried by each tooth pair (N), ``(n, pairs)``, from the mesh force
-        and the driver angle of each row: all pairs share the one deflection, so
-        each carries ``F k_i / k_m`` (the law above applied pair by pair)."""
+    def pair_forces(
+        self, states: np.ndarray, phase: np.ndarray, layout: DofLayout
+    ) -> np.ndarray:
+        """Force carried by each tooth pair (N), ``(n, pairs)``, from recorded states
+        (``(n, 2 n_dof)``) and the driver's nominal phase of each row (rad).
+
+        The laws above applied pair by pair (:func:`pair_forces_of`): every pair
+        shares the one deflection, each has its own stiffness from
+        ``pair_tables`` and its share ``k_i / k_m`` of the mesh damping, so the
+        pairs' forces sum to the mesh force.
+        """
         if self.pair_tables is None:
             raise ValueError(f"mesh {self.name!r} has no per-pair tables")
-        n = self.table.shape[0]
-        pos = np.mod(np.asarray(driver_angle, dtype=float), TWO_PI) / TWO_PI * n
-        i = np.floor(pos).astype(np.int64) % n
-        frac = pos - np.floor(pos)
-        j = (i + 1) % n
-        k_pairs = self.pair_tables[:, i] + frac * (self.pair_tables[:, j] - self.pair_tables[:, i])
-        k_total = self.table[i] + frac * (self.table[j] - self.table[i])
-        share = np.divide(k_pairs, k_total, out=np.zeros_like(k_pairs), where=k_total > 0)
-        return (share * np.asarray(force, dtype=float)).T
+        y = np.atleast_2d(np.asarray(states, dtype=np.float64))
+        n = layout.n_dof
+        columns = [layout.index(b, q) for b in (self.driver, self.driven)
+                   for q in ("x", "y", "rotation")]  # fmt: skip
+        p = self.parameters()
+        return pair_forces_of(
+            np.ascontiguousarray(y[:, columns]),
+            np.ascontiguousarray(y[:, [n + c for c in columns]]),
+            np.ascontiguousarray(phase, dtype=np.float64), np.ascontiguousarray(self.table),
+            np.ascontiguousarray(self.pair_tables), p["nx"], p["ny"], p["lever_driver"],
+            p["lever_driven"], p["sense"], self.damping, p["whirl"], p["whirl_rate"],
+        )  # fmt: skip
+
+
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
+def pair_forces_of(
+    q: np.ndarray, v: np.ndarray, phase: np.ndarray, table: np.ndarray, pair_tables: np.ndarray,
+    nx: float, ny: float, lever_driver: float, lever_driven: float, sense: float,
+    damping: float, whirl: float, whirl_rate: float,
+) -> np.ndarray:  # fmt: skip
+    """Per-pair mesh forces by the integrator's laws; ``q``, ``v``: positions and
+    velocities ``(n, 6)`` of driver then driven (x, y, rotation)."""
+    rows = q.shape[0]
+    pairs = pair_tables.shape[0]
+    out = np.zeros((rows, pairs))
+    for r in range(rows):
+        e = whirl * math.cos(phase[r])
+        de = whirl_rate * math.sin(phase[r])
+        delta = mesh_deflection(q[r, 3] - q[r, 0], q[r, 4] - q[r, 1], q[r, 2], q[r, 5],
+                                nx, ny, lever_driver, lever_driven, e)  # fmt: skip
+        rate = mesh_deflection(v[r, 3] - v[r, 0], v[r, 4] - v[r, 1], v[r, 2], v[r, 5],
+                               nx, ny, lever_driver, lever_driven, de)  # fmt: skip
+        angle = phase[r] + sense * q[r, 2]
+        k_total = table_lookup(table, angle)
+        if k_total <= 0.0:
+            continue
+        for j in range(pairs):
+            k_pair = table_lookup(pair_tables[j], angle)
+            if k_pair > 0.0:
+                out[r, j] = mesh_contact_force(delta, rate, k_pair, damping * k_pair / k_total)
+    return out
