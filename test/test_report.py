@@ -62,3 +62,19 @@ def test_verdict_line_format_matches_what_the_test_searches():
         figure, verdict = "Fig 99", "agrees"
 
     assert re.fullmatch(r"\*\*Verdict \((.+?)\): (.+?)\.\*\*", verdict_line(Stub()))
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_a_case_the_model_refuses_is_an_error_not_a_point(workers):
+    """Issue 8 item 11: 5000 N m bends the shaft by 0.7 mm, which the model
+    refuses; the report stops with that reason and the case's name (also from
+    a worker process) instead of plotting whatever came out."""
+    from gearbox_sim_ros.model import ConfigError
+    from gearbox_sim_ros.report import studies
+
+    cases = [studies.Case("healthy", 0.05), studies.Case("heavy", 0.05, load_nm=5000.0)]
+    with pytest.raises(ConfigError) as error:
+        studies.run_cases(cases, workers=workers)
+    message = str(error.value)
+    assert message.startswith("report case heavy: operating.load_torque = 5000.0")
+    assert "static shaft" in message and "\n" not in message

@@ -86,7 +86,7 @@ class DivergenceError(SimulationError):
     (nothing of it was produced); ``sample_index`` is the first bad sample.
     """
 
-    def __init__(self, message: str, sample_index: int) -> None:
+    def __init__(self, message: str, sample_index: int = -1) -> None:  # default: unpickling
         super().__init__(message)
         self.sample_index = sample_index
 

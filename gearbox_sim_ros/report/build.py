@@ -97,7 +97,9 @@ def _method(plan: StudyPlan, n_cases: int, seconds: float, workers: int, quick: 
         f"- Model: `GearboxSimulator` (18 DOF, RK4, potential-energy mesh stiffness), default "
         f"configuration = the paper's gearbox; {studies.WARMUP:g} s of warm-up discarded; "
         f"{plan.duration:g} s simulated per case at 51.2 kHz, no measurement noise; "
-        f"{n_cases} cases in {seconds:.0f} s on {workers} worker process(es)"
+        f"{n_cases} cases in {seconds:.0f} s on {workers} worker process(es); every case "
+        "started from a checked static equilibrium and ran under the divergence guard (a "
+        "case that fails either stops the report with an error: no point here comes from one)"
         + (
             " — **quick mode: short runs and few sweep points, numbers are indicative only**"
             if quick

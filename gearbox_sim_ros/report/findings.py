@@ -493,12 +493,17 @@ def fig16(crack: Sweep) -> Finding:
     )  # fmt: skip
     env1, env2 = crack.metric("env_fr1"), crack.metric("env_2fr1")
     top = int(np.argmax(env1))
+    low = top + int(np.argmin(env1[top:]))
+    after = (
+        f", to {env1[low]:.3g} m/s² at {x[low]:g}°, and rises again to {env1[-1]:.3g} m/s² at "
+        f"{x[-1]:g}°" if low < x.size - 1 else ""
+    )  # fmt: skip
     why = (
         "The crack enters the model through the breathing stiffness loss ΔK (from I_c/I of the "
         "segment) and the whirl R_w, both growing smoothly with the crack depth a = R(1 − "
         "cos(β/2)); nothing in them is special at 30°. The f_r1 line peaks at "
-        f"{x[top]:g}° ({env1[top]:.3g} m/s²) and falls beyond it while the 2·f_r1 line grows up "
-        f"to {x[int(np.argmax(env2))]:g}° (2·f_r1: "
+        f"{x[top]:g}° ({env1[top]:.3g} m/s²) and falls beyond it{after}, while the 2·f_r1 "
+        f"line grows up to {x[int(np.argmax(env2))]:g}° (2·f_r1: "
         + ", ".join(f"{v:g}°: {m:.3g}" for v, m in zip(x, env2, strict=True))
         + " m/s²): once the cracked shaft is soft enough, the GMF response over one revolution "
         "passes through an extremum as the crack opens and closes, so the envelope repeats "

@@ -33,8 +33,8 @@ import numpy as np
 
 from .. import analysis
 from ..model import bearings
-from ..model.config import GearboxConfig
-from ..model.simulator import GearboxSimulator
+from ..model.config import ConfigError, GearboxConfig
+from ..model.simulator import GearboxSimulator, SimulationError
 from ..model.stiffness import MeshStiffness, spall_pocket
 
 #: the paper's spall (section III.E): sizes in m
@@ -145,9 +145,13 @@ def run_case(case: Case) -> CaseResult:
     """Simulate one case and reduce it to indicators (runs in a worker process)."""
     start = time.perf_counter()
     config = case.config()
-    sim = GearboxSimulator(config, warmup=WARMUP)
+    try:
+        sim = GearboxSimulator(config, warmup=WARMUP)
+        chunk = sim.run(case.duration)
+    except (ConfigError, SimulationError) as error:
+        # a refused, failed or guarded run is an error of the report, never a data point
+        raise type(error)(f"report case {case.key}: {error}") from error
     freqs = sim.characteristic_frequencies()
-    chunk = sim.run(case.duration)
     fs = chunk.sample_rate
     x = chunk.accel[:, CHANNEL]
     metrics = signal_indicators(x, fs, freqs["f_r1"], freqs["gmf"])
