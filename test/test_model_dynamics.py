@@ -166,13 +166,17 @@ def test_noise_is_deterministic_for_a_seed():
     assert not np.allclose(run(3), run(4))
 
 
-@pytest.mark.parametrize("steps", [2, 4, 8])
+@pytest.mark.parametrize("steps", [2, 4, 8, 102, 4096])
 def test_decimation_filter_keeps_the_band_and_stops_what_would_fold(steps):
     """Pass band to 0.4 fs (the ~15 kHz sensor resonance is inside it at 51.2 kHz);
-    everything from 0.6 fs, which would fold into the pass band, is 80 dB down."""
+    everything from 0.6 fs, which would fold into the pass band, is 80 dB down.
+    One stage for every ratio the step choice can ask for: 102 at 1 kHz, up
+    to the cap of 4096."""
     taps = design_decimation_filter(steps)
     fs_internal = steps * 1.0  # in units of the output rate
-    freqs, response = signal.freqz(taps, worN=8192, fs=fs_internal)
+    # a grid fine enough to resolve the 0.2 fs transition band at any ratio
+    points = max(8192, 1 << math.ceil(math.log2(400 * steps)))
+    freqs, response = signal.freqz(taps, worN=points, fs=fs_internal)
     gain_db = 20 * np.log10(np.maximum(np.abs(response), 1e-300))
     assert np.all(np.abs(gain_db[freqs <= 0.4]) < 0.01)
     assert np.all(gain_db[freqs >= 0.6] < -FIR_STOPBAND_DB + 0.5)
