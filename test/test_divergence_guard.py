@@ -36,15 +36,28 @@ def test_kernel_reports_a_non_finite_state_despite_fastmath(bad):
     """fastmath lets the compiler assume finite floats; the guard tests the bits."""
     y = GearboxSimulator(GearboxConfig(), warmup=0.0).state
     assert _kernel_status(y.copy(), 1e-3) == -1
-    y[dyn.N_DOF + 7] = bad  # a velocity: it reaches every state within the step
+    sensor = y.copy()
+    sensor[dyn.N_DOF + 17] = bad  # a sensor velocity, far from the mesh: still seen
+    assert 0 <= _kernel_status(sensor, 1e-3) <= 3
+    y[dyn.N_DOF + 2] = bad  # the pinion's speed: in the transmission error at once
     assert _kernel_status(y, 1e-3) == 0
 
 
 def test_kernel_reports_a_displacement_beyond_its_bound():
-    y = GearboxSimulator(GearboxConfig(), warmup=0.0).state
-    shaft_deflection = abs(y[0] - y[6])  # under the gravity and the mesh force
+    """The transmission error after every sample; the shaft and bearing
+    deflections after every GUARD_PERIOD-th sample and the last."""
+    sim = GearboxSimulator(GearboxConfig(), warmup=0.0)
+    y = sim.state
+    p = sim._params
+    te = (
+        (y[3] - y[0]) * p[dyn.P_COS_ALPHA] + (y[1] - y[4]) * p[dyn.P_SIN_ALPHA]
+        + p[dyn.P_RB1] * y[2] + p[dyn.P_RB2] * y[5]
+    )  # fmt: skip
+    shaft_deflection = abs(y[0] - y[6])  # under the gravity and the mesh force (2.7 um)
+    assert shaft_deflection > 2.5 * abs(te)  # TE 0.9 um
     assert _kernel_status(y.copy(), 10 * shaft_deflection) == -1
-    assert _kernel_status(y.copy(), 0.5 * shaft_deflection) == 0
+    assert _kernel_status(y.copy(), 0.5 * shaft_deflection) == 3  # checked at the last sample
+    assert _kernel_status(y.copy(), 0.5 * abs(te)) == 0  # checked at every sample
 
 
 def test_a_diverging_chunk_raises_and_leaves_the_simulator_as_it_was():

@@ -90,6 +90,8 @@ N_PARAMS = P_INV_MASS + N_DOF
 (PH_PINION, PH_CAGE1, PH_CAGE2, N_PHASES) = range(4)
 
 TWO_PI = 2.0 * math.pi
+#: output samples between full checks of the divergence guard (see advance)
+GUARD_PERIOD = 8
 
 
 # ``error_model="numpy"`` everywhere: nothing here divides by a run-time value
@@ -331,12 +333,15 @@ def advance(
 ) -> int:
     """Advance ``n_samples`` output samples with classical RK4.
 
-    Returns -1, or the index of the first sample after which the divergence
-    guard fired: a state that is not finite, or a transmission error, shaft
+    Returns -1, or the index of the sample at which the divergence guard
+    fired: a state that is not finite, or a transmission error, shaft
     deflection (gear centre to inner race) or bearing deflection (inner race
-    to housing) beyond ``bound`` (m). Then it stops at once; ``y``, ``phases``,
-    ``history`` and ``out`` from that sample on are garbage and the caller
-    restores its own copy.
+    to housing) beyond ``bound`` (m). The transmission error is checked after
+    every output sample, the whole state and the deflections after every
+    ``GUARD_PERIOD``-th and after the last (so the state handed back is always
+    checked; this keeps the guard's cost near 1 %). Then it stops at once;
+    ``y``, ``phases``, ``history`` and ``out`` from that sample on are garbage
+    and the caller restores its own copy.
 
     Everything it calls is inlined by numba (``inline="always"``), so its
     machine code depends on its own source only. A separately compiled callee
@@ -375,6 +380,7 @@ def advance(
     # the guard tests the exponent bits: with fastmath the compiler may assume
     # every float is finite and fold math.isfinite (or x != x) away
     y_bits = y.view(np.int64)
+    raw_bits = raw.view(np.int64)
     exponent = np.int64(0x7FF0000000000000)
     status = -1
     for sample in range(n_samples):
@@ -436,18 +442,27 @@ def advance(
                 states[sample, i] = y[i]
             for k in range(N_PHASES):
                 states[sample, N_STATE + k] = phases[k]
-        # divergence guard, once per output sample (the state of its last step)
-        non_finite = 0
-        for i in range(N_STATE):
-            non_finite |= (y_bits[i] & exponent) == exponent
-        if non_finite:
+        # divergence guard. Every output sample: the transmission error, which
+        # every body couples into, so a non-finite state reaches it within a few
+        # steps. Every GUARD_PERIOD-th sample and the last one: the whole state
+        # and the shaft and bearing deflections (the state carried to the next
+        # call is always checked).
+        te_bits = raw_bits[C_TE]
+        if (te_bits & exponent) == exponent or abs(raw[C_TE]) > bound:
             status = sample
             break
-        worst = abs(raw[C_TE])
-        for a, b in ((0, 6), (1, 7), (3, 12), (4, 13), (6, 8), (7, 9), (12, 14), (13, 15)):
-            worst = max(worst, abs(y[a] - y[b]))
-        if worst > bound:
-            status = sample
-            break
+        if sample % GUARD_PERIOD == GUARD_PERIOD - 1 or sample == n_samples - 1:
+            non_finite = 0
+            for i in range(N_STATE):
+                non_finite |= (y_bits[i] & exponent) == exponent
+            if non_finite:
+                status = sample
+                break
+            worst = 0.0
+            for a, b in ((0, 6), (1, 7), (3, 12), (4, 13), (6, 8), (7, 9), (12, 14), (13, 15)):
+                worst = max(worst, abs(y[a] - y[b]))
+            if worst > bound:
+                status = sample
+                break
     history_pos[0] = pos
     return status
