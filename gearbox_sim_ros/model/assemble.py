@@ -26,6 +26,7 @@ import hashlib
 import importlib.util
 import inspect
 import os
+import re
 import sys
 import tempfile
 from pathlib import Path
@@ -101,7 +102,8 @@ class _Writer:
         self.lines: list[str] = []
         self.forces: dict[int, list[str]] = {i: [] for i in range(self.n)}
         self.channels: list[tuple[str, str]] = []
-        self.guards: list[tuple[str, str]] = []
+        self.guards: list[tuple[str, str, bool]] = []
+        self.watched: list[int] = []
         self.phase_values: set[int] = set()
         self.n_tables = 0
         self.n_balls = 0
@@ -154,10 +156,18 @@ class _Writer:
     def channel(self, name: str, expression: str) -> None:
         self.channels.append((name, expression))
 
-    def guard(self, name: str, expression: str) -> None:
+    def guard(self, name: str, expression: str, every_sample: bool = False) -> None:
         """A displacement (m, an expression on ``y`` and ``p`` only) the divergence
-        guard bounds; ``name`` is what the error message calls it."""
-        self.guards.append((f"{self._element.name} {name}", expression))
+        guard bounds; ``name`` is what the error message calls it. ``every_sample``:
+        checked (finite and within the bound) after every output sample, else
+        after every ``GUARD_PERIOD``-th and the last, with the whole state."""
+        self.guards.append((f"{self._element.name} {name}", expression, every_sample))
+        if every_sample:
+            # its finiteness is tested on the bits of the positions it is made of:
+            # a freshly computed value's bits may be folded away under fastmath
+            for index in re.findall(r"y\[(\d+)\]", expression):
+                if int(index) not in self.watched:
+                    self.watched.append(int(index))
 
 
 def _rhs_source(d: ModelDescription, params: ParameterLayout) -> tuple[str, _Writer]:
@@ -208,6 +218,7 @@ N_DOF = $N_DOF
 N_STATE = 2 * N_DOF
 N_PHASES = $N_PHASES
 N_RAW = $N_RAW
+GUARD_PERIOD = 8  # output samples between full checks of the divergence guard
 TWO_PI = 2.0 * math.pi
 
 
@@ -235,10 +246,13 @@ def advance(y, phases, p, tables, ball_cos, ball_sin, dt, steps_per_sample, n_sa
     every steps_per_sample steps. y, phases, history, history_pos are updated in
     place. states: (n_samples, N_STATE + N_PHASES) or empty.
 
-    Returns -1, or the first sample after which the divergence guard fired: a
-    state that is not finite, or a guarded displacement (see guard_values)
-    beyond bound (m). It stops there; y, phases, history and out are then
-    garbage and the caller restores its own copy.
+    Returns -1, or the sample at which the divergence guard fired: a state that
+    is not finite, or a guarded displacement (see guard_values) beyond bound
+    (m). The transmission errors are checked after every output sample (every
+    body couples into them, so a non-finite state reaches them within the
+    sample), the whole state and the deflections after every GUARD_PERIOD-th and
+    the last (the state handed back is always checked). It stops there; y,
+    phases, history and out are then garbage and the caller restores its copy.
     """
     n_taps = fir.shape[0]
     stages = np.empty((4, N_STATE))
@@ -327,18 +341,26 @@ $PHASE_VALUES
                 states[sample, i] = y[i]
             for k in range(N_PHASES):
                 states[sample, N_STATE + k] = phases[k]
-        # divergence guard, once per output sample (the state of its last step)
-        non_finite = 0
-        for i in range(N_STATE):
-            non_finite |= (y_bits[i] & exponent) == exponent
-        if non_finite:
+        # divergence guard (see the docstring)
+        bad = False
+$GUARD_WATCHED
+        now = 0.0
+$GUARD_EVERY
+        if bad or now > bound:
             status = sample
             break
-        worst = 0.0
-$GUARD
-        if worst > bound:
-            status = sample
-            break
+        if sample % GUARD_PERIOD == GUARD_PERIOD - 1 or sample == n_samples - 1:
+            non_finite = 0
+            for i in range(N_STATE):
+                non_finite |= (y_bits[i] & exponent) == exponent
+            if non_finite:
+                status = sample
+                break
+            worst = 0.0
+$GUARD_PERIODIC
+            if worst > bound:
+                status = sample
+                break
     history_pos[0] = pos
     return status
 
@@ -374,12 +396,21 @@ def generate_source(description: ModelDescription) -> tuple[str, dict]:
         TACHO_SENSE=repr(float(d.tacho.sense)),
         TACHO_ROTATION=d.layout.index(d.tacho.body, "rotation"),
     )
-    values["GUARD"] = "\n".join(
-        f"        worst = max(worst, abs({expression}))  # {name}"
-        for name, expression in writer.guards
+    every = [(name, expression) for name, expression, each in writer.guards if each]
+    if not every:
+        raise ValueError(f"{d.name}: no element is guarded after every sample (a mesh is)")
+    values["GUARD_WATCHED"] = "\n".join(
+        f"        bad |= (y_bits[{i}] & exponent) == exponent" for i in writer.watched
     )
+    values["GUARD_EVERY"] = "\n".join(
+        f"        now = max(now, abs({expression}))  # {name}" for name, expression in every
+    )
+    values["GUARD_PERIODIC"] = "\n".join(
+        f"            worst = max(worst, abs({expression}))  # {name}"
+        for name, expression, each in writer.guards if not each
+    ) or "            pass"
     values["GUARD_NAMED"] = "\n".join(
-        f"        ({name!r}, {expression})," for name, expression in writer.guards
+        f"        ({name!r}, {expression})," for name, expression, _ in writer.guards
     )
     source = Template(_HEADER).substitute(values) + Template(_STEPPER).substitute(values)
     facts = {

@@ -165,7 +165,7 @@ class GearMesh:
             f"mesh_deflection({out.pos(g, 'x')} - {out.pos(p, 'x')}, "
             f"{out.pos(g, 'y')} - {out.pos(p, 'y')}, {out.pos(p, 'rotation')}, "
             f"{out.pos(g, 'rotation')}, {nx}, {ny}, {lp}, {lg}, 0.0)"
-        ))  # fmt: skip
+        ), every_sample=True)  # fmt: skip
         if self.channels:
             out.channel(f"{self.name}.force", f)
             out.channel(f"{self.name}.stiffness", k)
