@@ -13,6 +13,7 @@ import sys
 
 from . import __version__
 from .model.config import ConfigError
+from .model.simulator import SimulationError
 
 # subcommand modules under commands/, in the order they appear in --help
 COMMANDS = (
@@ -48,6 +49,9 @@ def main(argv: list[str] | None = None) -> int:
             f"gearbox-sim {args.command}: error: {where}{error.strerror or error}",
             file=sys.stderr,
         )
+        return 1
+    except SimulationError as error:  # the model failed for this input (nothing written)
+        print(f"gearbox-sim {args.command}: error: {error}", file=sys.stderr)
         return 1
 
 

@@ -14,8 +14,7 @@ from scipy import signal
 
 from gearbox_sim_ros.analysis import amplitude_at, amplitude_spectrum, envelope_spectrum
 from gearbox_sim_ros.model import GearboxConfig, GearboxSimulator, SpallFault
-from gearbox_sim_ros.model import dynamics as dyn
-from gearbox_sim_ros.model.config import SignalConfig
+from gearbox_sim_ros.model.config import NumericsConfig, SignalConfig
 from gearbox_sim_ros.model.simulator import FIR_STOPBAND_DB, design_decimation_filter
 
 PAPER_SPALL = {"length": 2e-3, "width": 20e-3, "depth": 1e-3}
@@ -56,15 +55,16 @@ def test_bearings_carry_the_mesh_force_plus_the_weights(healthy_run):
     g = 9.81
     alpha = cfg.gears.pressure_angle
     loads = sim.ball_loads(chunk)  # (n, 2, balls)
+    cages = sim.cage_angles(chunk)  # (n, 2)
     offsets = 2 * np.pi * np.arange(cfg.bearing.balls) / cfg.bearing.balls
     f_mesh = chunk.mesh_force.mean()
-    for b, (phase, carried_mass, sign) in enumerate(
+    for b, (carried_mass, sign) in enumerate(
         (
-            (dyn.PH_CAGE1, cfg.gears.pinion.mass + cfg.support.inner_race_mass, 1.0),
-            (dyn.PH_CAGE2, cfg.gears.gear.mass + cfg.support.inner_race_mass, -1.0),
+            (cfg.gears.pinion.mass + cfg.support.inner_race_mass, 1.0),
+            (cfg.gears.gear.mass + cfg.support.inner_race_mass, -1.0),
         )
     ):
-        angle = chunk.phases[:, phase, None] + offsets
+        angle = cages[:, b, None] + offsets
         # force of the balls on the housing (the race pushes along +direction)
         fx = (loads[:, b] * np.cos(angle)).sum(axis=1).mean()
         fy = (loads[:, b] * np.sin(angle)).sum(axis=1).mean()
@@ -149,9 +149,9 @@ def test_one_run_equals_the_same_run_in_chunks():
 
 def test_halving_the_time_step_changes_rms_by_less_than_0_01_percent():
     rms = []
-    for steps in (2, 4):
-        signal = SignalConfig(steps_per_sample=steps)
-        config = GearboxConfig(signal=signal).with_spall(**PAPER_SPALL)
+    for radians in (1.0, 0.5):  # 2 and 4 steps per 51.2 kHz sample
+        numerics = NumericsConfig(radians_per_step=radians)
+        config = GearboxConfig(numerics=numerics).with_spall(**PAPER_SPALL)
         chunk = GearboxSimulator(config).run(0.4)
         rms.append(np.sqrt(np.mean(chunk.accel**2, axis=0)))
     np.testing.assert_allclose(rms[0], rms[1], rtol=1e-4)  # README: < 0.01 %
@@ -166,13 +166,17 @@ def test_noise_is_deterministic_for_a_seed():
     assert not np.allclose(run(3), run(4))
 
 
-@pytest.mark.parametrize("steps", [2, 4, 8])
+@pytest.mark.parametrize("steps", [2, 4, 8, 102, 4096])
 def test_decimation_filter_keeps_the_band_and_stops_what_would_fold(steps):
     """Pass band to 0.4 fs (the ~15 kHz sensor resonance is inside it at 51.2 kHz);
-    everything from 0.6 fs, which would fold into the pass band, is 80 dB down."""
+    everything from 0.6 fs, which would fold into the pass band, is 80 dB down.
+    One stage for every ratio the step choice can ask for: 102 at 1 kHz, up
+    to the cap of 4096."""
     taps = design_decimation_filter(steps)
     fs_internal = steps * 1.0  # in units of the output rate
-    freqs, response = signal.freqz(taps, worN=8192, fs=fs_internal)
+    # a grid fine enough to resolve the 0.2 fs transition band at any ratio
+    points = max(8192, 1 << math.ceil(math.log2(400 * steps)))
+    freqs, response = signal.freqz(taps, worN=points, fs=fs_internal)
     gain_db = 20 * np.log10(np.maximum(np.abs(response), 1e-300))
     assert np.all(np.abs(gain_db[freqs <= 0.4]) < 0.01)
     assert np.all(gain_db[freqs >= 0.6] < -FIR_STOPBAND_DB + 0.5)
@@ -213,7 +217,12 @@ def test_samples_do_not_depend_on_the_compile_cache(tmp_path):
         "np.save(sys.argv[1], GearboxSimulator(c, warmup=0.02).advance(2048).accel)\n"
     )
     out = tmp_path / "fresh.npy"
-    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
+    # both caches empty: numba's, and the directory the kernel source is generated into
+    env = {
+        **os.environ,
+        "NUMBA_CACHE_DIR": str(tmp_path / "cache"),
+        "GEARBOX_SIM_CACHE_DIR": str(tmp_path / "kernels"),
+    }
     subprocess.run([sys.executable, "-c", script, str(out)], env=env, check=True, timeout=300)
     config = GearboxConfig().with_spall(**PAPER_SPALL)
     here = GearboxSimulator(config, warmup=0.02).advance(2048).accel

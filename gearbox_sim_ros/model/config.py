@@ -185,24 +185,41 @@ class FaultConfig:
 
 @dataclass(frozen=True)
 class SignalConfig:
-    """Sampling of the published signals and of the integrator."""
+    """Sampling of the published signals (the integrator's step is the model's:
+    see :class:`NumericsConfig`)."""
 
     sample_rate: float = _limit(51200.0, 1000.0, 1e6, "Hz")
-    steps_per_sample: int = _limit(2, 1, 64, "", integer=True)
     noise_std: float = _limit(0.0, 0.0, 1e4, "m/s^2")
     seed: int = _limit(0, 0, 2**31 - 1, "", integer=True)
 
-    @property
-    def time_step(self) -> float:
-        """Integrator step (s)."""
-        return 1.0 / (self.sample_rate * self.steps_per_sample)
+
+@dataclass(frozen=True)
+class NumericsConfig:
+    """Accuracy target of the integrator (see :mod:`.numerics`).
+
+    ``radians_per_step`` is the largest angle ``|lambda| dt`` the model's
+    stiffest mode may turn in one RK4 step; the step follows from it and the
+    model, whatever the sample rate. RK4 is stable up to 2.83.
+    """
+
+    radians_per_step: float = _limit(1.0, 0.05, 2.5, "rad")
 
 
 @dataclass(frozen=True)
 class GearboxConfig:
-    """Everything the model needs; the default is the paper's gearbox."""
+    """Everything the model needs; the default is the paper's gearbox.
+
+    ``gears`` is the studied pair (its mesh is published, it carries the spall
+    and its pinion's shaft the crack). ``upstream_stages`` are the gear pairs
+    between the motor and the studied pair, motor side first (empty: the
+    paper's single-stage gearbox; one: the paper's test rig, Table IV). Every
+    shaft has the same ``shaft``, ``bearing`` and ``support``;
+    ``operating.speed_rpm`` is the motor (first shaft) speed and
+    ``operating.load_torque`` the motor torque.
+    """
 
     gears: GearPairConfig = GearPairConfig()
+    upstream_stages: tuple[GearPairConfig, ...] = ()
     material: MaterialConfig = MaterialConfig()
     shaft: ShaftConfig = ShaftConfig()
     bearing: BearingConfig = BearingConfig()
@@ -210,6 +227,7 @@ class GearboxConfig:
     operating: OperatingPoint = OperatingPoint()
     fault: FaultConfig = FaultConfig()
     signal: SignalConfig = SignalConfig()
+    numerics: NumericsConfig = NumericsConfig()
 
     def replace(self, **sections: Any) -> GearboxConfig:
         """Copy with whole sections replaced, validated again."""
@@ -233,7 +251,9 @@ class GearboxConfig:
         return self.replace(fault=fault)
 
     def to_dict(self) -> dict[str, Any]:
-        return dataclasses.asdict(self)
+        data = dataclasses.asdict(self)
+        data["upstream_stages"] = list(data["upstream_stages"])  # YAML-safe
+        return data
 
     def to_yaml(self) -> str:
         return yaml.safe_dump(self.to_dict(), sort_keys=False)
@@ -261,6 +281,11 @@ def _check_fields(obj: Any, prefix: str) -> None:
         path = f"{prefix}{f.name}"
         if dataclasses.is_dataclass(value):
             _check_fields(value, path + ".")
+        elif isinstance(value, tuple):
+            for i, item in enumerate(value):
+                if not isinstance(item, GearPairConfig):
+                    raise ConfigError(f"{path}[{i}] = {item!r} must be a gear pair")
+                _check_fields(item, f"{path}[{i}].")
         elif "limit" in f.metadata:
             _check_scalar(path, value, f.metadata["limit"])
 
@@ -306,13 +331,23 @@ def validate(config: GearboxConfig) -> None:
             f"fault.spall.position = {sp.position!r} is out of range: allowed {-hf:g} <= value "
             f"<= {ha:g} m (from the root to the tip circle, relative to the pitch circle)"
         )
-    for name, gear in (("pinion", g.pinion), ("gear", g.gear)):
-        root = 0.5 * gear.teeth * g.module - hf
-        if gear.bore_radius >= root:
-            raise ConfigError(
-                f"gears.{name}.bore_radius = {gear.bore_radius!r} is out of range: allowed "
-                f"0.001 <= value < {root:g} m (the root radius)"
-            )
+    pairs = [("gears", g)] + [(f"upstream_stages[{i}]", s)
+                              for i, s in enumerate(config.upstream_stages)]  # fmt: skip
+    for prefix, pair in pairs:
+        dedendum = pair.dedendum_coefficient * pair.module
+        for name, gear in (("pinion", pair.pinion), ("gear", pair.gear)):
+            root = 0.5 * gear.teeth * pair.module - dedendum
+            if gear.bore_radius >= root:
+                raise ConfigError(
+                    f"{prefix}.{name}.bore_radius = {gear.bore_radius!r} is out of range: "
+                    f"allowed 0.001 <= value < {root:g} m (the root radius)"
+                )
+    if sp.active:
+        # here, not at the top: geometry and stiffness import this module
+        from .geometry import GearPairGeometry
+        from .stiffness import check_spall_geometry
+
+        check_spall_geometry(GearPairGeometry.from_config(g), sp)
     br = config.bearing
     if br.ball_diameter >= br.pitch_diameter:
         raise ConfigError(
@@ -341,6 +376,13 @@ def _build(default: Any, data: Mapping[str, Any], prefix: str) -> Any:
         current = getattr(default, name)
         if dataclasses.is_dataclass(current):
             kwargs[name] = _build(current, value, f"{prefix}{name}.")
+        elif name == "upstream_stages":
+            if not isinstance(value, list | tuple):
+                raise ConfigError(f"{prefix}{name} must be a list of gear pairs, got {value!r}")
+            kwargs[name] = tuple(
+                _build(GearPairConfig(), item, f"{prefix}{name}[{i}].")
+                for i, item in enumerate(value)
+            )
         elif "limit" in f.metadata:
             limit = f.metadata["limit"]
             # a string is never taken as a number (strict_yaml reads 2e11 as one)

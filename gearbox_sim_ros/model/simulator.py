@@ -13,37 +13,104 @@ Operating point and faults may change between chunks with
 :meth:`GearboxSimulator.update`; geometry and sampling are fixed for the life
 of a simulator.
 
-Output sampling: the model is integrated at ``steps_per_sample`` times the
-sample rate and decimated by a linear-phase FIR (Kaiser window, pass band to
-0.4 fs, at least ``FIR_STOPBAND_DB`` down from 0.6 fs, so nothing that folds
-into the pass band survives). Every channel goes through the same filter, so
+Output sampling: the model is integrated with the step its stiffest mode
+allows (:func:`.numerics.choose_time_step`: a whole number
+``steps_per_sample`` of steps per output sample, whatever the sample rate)
+and decimated by a linear-phase FIR (Kaiser window, pass band to 0.4 fs, at
+least ``FIR_STOPBAND_DB`` down from 0.6 fs, so nothing that folds into the
+pass band survives). Every channel goes through the same filter, so
 all channels share one fixed delay of ``filter_delay`` seconds, like the
 anti-alias filter of a real acquisition system.
 """
 
 from __future__ import annotations
 
+import copy
 import dataclasses
+import json
 import math
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 from scipy import optimize, signal
 
-from . import bearings
-from . import dynamics as dyn
+from . import bearings, drivetrain, numerics
+from .assemble import Kernel, kernel_for
 from .config import ConfigError, CrackFault, GearboxConfig, OperatingPoint, SpallFault, validate
+from .description import ModelDescription
+from .drivetrain import ACCEL_CHANNELS, SPEED_TIME_CONSTANT
+from .elements import BallBearing, Brake, GearMesh, Motor
 from .geometry import GearPairGeometry, characteristic_frequencies
-from .shaft import CrackStiffness
-from .stiffness import MeshStiffness
+from .stiffness import StiffnessTable
 
-ACCEL_CHANNELS = ("sensor1_x", "sensor1_y", "sensor2_x", "sensor2_y")
+__all__ = [
+    "ACCEL_CHANNELS",
+    "SPEED_TIME_CONSTANT",
+    "DivergenceError",
+    "GearboxSimulator",
+    "SimulationError",
+    "SimulatorState",
+    "StaticEquilibriumError",
+]
+
 MESH_CHANNELS = ("mesh_force", "mesh_stiffness", "transmission_error")
 MESH_UNITS = ("N", "N/m", "m")
 FIR_STOPBAND_DB = 80.0
-#: motor speed-torque slope: brings the rigid-body rotation to rest in about
-#: this time constant (s); any stiff speed-controlled drive would do
-SPEED_TIME_CONSTANT = 0.05
+
+
+class SimulationError(RuntimeError):
+    """The model could not produce a physical result for a configuration."""
+
+
+#: a start is accepted when its largest residual force is below this fraction
+#: of the static mesh force T_1 / r_b1
+STATIC_RESIDUAL = 1e-6
+#: model time of the damped settling run at rest (s): the slowest decay, the
+#: housings' (~150 Hz, zeta ~0.1), is 1e-6 in ~0.13 s
+SETTLING_TIME = 0.5
+#: the settling run may overshoot past the guard's bound on its way (a load
+#: applied at once); it only stops on a non-finite state or beyond this (m)
+SETTLING_BOUND = 1.0
+
+
+class StaticEquilibriumError(SimulationError):
+    """No static equilibrium could be found for a configuration."""
+
+
+class DivergenceError(SimulationError):
+    """The divergence guard stopped a run: its state left the model's range.
+
+    The simulator is back where it was before the chunk that diverged
+    (nothing of it was produced); ``sample_index`` is the first bad sample.
+    """
+
+    def __init__(self, message: str, sample_index: int = -1) -> None:  # default: unpickling
+        super().__init__(message)
+        self.sample_index = sample_index
+
+    def __reduce__(self):  # across processes (sweep and report workers) with its index
+        return (type(self), (str(self), self.sample_index))
+
+
+def configuration_text(config: GearboxConfig) -> str:
+    """The live part of a configuration in one line, for error messages."""
+    op = config.operating
+    sp = config.fault.spall
+    cr = config.fault.crack
+    parts = [f"speed {op.speed_rpm:g} rpm", f"load {op.load_torque:g} N m"]
+    if sp.active:
+        parts.append(
+            f"spall {sp.length * 1e3:g} x {sp.width * 1e3:g} x {sp.depth * 1e3:g} mm at "
+            f"{sp.position * 1e3:g} mm on tooth {sp.tooth}"
+        )
+    if cr.active:
+        parts.append(f"crack {cr.angle_deg:g} deg (initial angle {cr.initial_angle_deg:g} deg)")
+    if not sp.active and not cr.active:
+        parts.append("healthy")
+    parts.append(f"sample rate {config.signal.sample_rate:g} Hz")
+    parts.append(f"noise {config.signal.noise_std:g} m/s^2")
+    return ", ".join(parts)
 
 
 @dataclass(frozen=True)
@@ -58,8 +125,8 @@ class SimulationChunk:
     transmission_error: np.ndarray  # (n,) m
     pinion_angle: np.ndarray  # (n,) rad, in [0, 2 pi)
     tacho: np.ndarray  # (n,) 1.0 at the first sample of each pinion revolution
-    states: np.ndarray | None = None  # (n, 36) positions then velocities (unfiltered)
-    phases: np.ndarray | None = None  # (n, 3) nominal pinion and cage angles with states (rad)
+    states: np.ndarray | None = None  # (n, 2 n_dof) positions then velocities (unfiltered)
+    phases: np.ndarray | None = None  # (n, n_phases) nominal shaft and cage angles (rad)
 
     @property
     def n_samples(self) -> int:
@@ -100,13 +167,53 @@ def design_decimation_filter(steps_per_sample: int) -> np.ndarray:
     return signal.firwin(n_taps, 0.5 / nyquist_internal, window=("kaiser", beta))
 
 
-def _cage_offsets(balls: int) -> tuple[np.ndarray, np.ndarray]:
-    angles = 2.0 * np.pi * np.arange(balls) / balls
-    return np.cos(angles), np.sin(angles)
+@dataclass
+class SimulatorState:
+    """Everything a simulator carries from one sample to the next (scipy's ``zi``/``zf``).
+
+    Take it with ``sim.checkpoint()`` (a copy), put it back with
+    ``sim.restore(s)``; a restored simulator continues exactly, bit for bit, as the one it was
+    taken from (with the same configuration). Run the same state with and
+    without a fault to see what the fault alone does (:func:`fault_response`).
+    """
+
+    y: np.ndarray  # positions, then velocities, in the description's state order
+    phases: np.ndarray  # nominal phases (rad), wrapped to [0, 2 pi)
+    history: np.ndarray  # anti-alias filter ring (2 taps, raw channels)
+    history_pos: int
+    sample_index: int
+    tacho_previous_angle: float
+    rng: dict  # numpy bit-generator state of the measurement noise
+    topology: str  # the kernel topology it belongs to
+
+    def copy(self) -> SimulatorState:
+        return SimulatorState(
+            self.y.copy(), self.phases.copy(), self.history.copy(), self.history_pos,
+            self.sample_index, self.tacho_previous_angle, copy.deepcopy(self.rng), self.topology,
+        )  # fmt: skip
+
+    def save(self, path: str | Path) -> None:
+        """Write to an ``.npz`` file (exact: float64 arrays, the rng state as JSON)."""
+        np.savez(
+            path, y=self.y, phases=self.phases, history=self.history,
+            history_pos=self.history_pos, sample_index=self.sample_index,
+            tacho_previous_angle=self.tacho_previous_angle,
+            rng=json.dumps(self.rng), topology=self.topology,
+        )  # fmt: skip
+
+    @classmethod
+    def load(cls, path: str | Path) -> SimulatorState:
+        with np.load(path) as f:
+            return cls(
+                f["y"].copy(), f["phases"].copy(), f["history"].copy(), int(f["history_pos"]),
+                int(f["sample_index"]), float(f["tacho_previous_angle"]),
+                json.loads(str(f["rng"])), str(f["topology"]),
+            )  # fmt: skip
 
 
 class GearboxSimulator:
-    """The 18-DOF gearbox advanced in chunks of output samples.
+    """The gearbox model (a :class:`ModelDescription` built from the
+    configuration, see :mod:`.drivetrain`) advanced in chunks of output samples.
 
     Parameters
     ----------
@@ -120,11 +227,17 @@ class GearboxSimulator:
         self._initial_config = config
         self._warmup = warmup
         self.geometry = GearPairGeometry.from_config(config.gears)
-        self._stiffness_model = MeshStiffness.from_config(config)
-        healthy = self._stiffness_model.table(None)
-        self.healthy_mean_stiffness = float(healthy.mean)
-        self._fir = design_decimation_filter(config.signal.steps_per_sample)
-        self._cos_off, self._sin_off = _cage_offsets(config.bearing.balls)
+        self._stiffness_models = drivetrain.mesh_models(config)
+        self._healthy_tables = [m.table(None) for m in self._stiffness_models]
+        self.healthy_mean_stiffness = float(self._healthy_tables[-1].mean)
+        # the step from the healthy model (faults only soften it), fixed for life
+        self._time_step, self._steps_per_sample = numerics.choose_time_step(
+            config, drivetrain.describe(config, self._healthy_tables)
+        )
+        self._fir = design_decimation_filter(self._steps_per_sample)
+        self._set_config(config)
+        self._kernel: Kernel = kernel_for(self._description)
+        self._ball_cos, self._ball_sin = Kernel.ball_trig(self._description)
         self.reset()
 
     # ------------------------------------------------------------ properties
@@ -132,6 +245,16 @@ class GearboxSimulator:
     @property
     def config(self) -> GearboxConfig:
         return self._config
+
+    @property
+    def description(self) -> ModelDescription:
+        """The model as bodies, elements and sensors, with the values in effect."""
+        return self._description
+
+    @property
+    def kernel_path(self) -> Path:
+        """The generated kernel's source file (in the cache directory)."""
+        return self._kernel.path
 
     @property
     def sample_rate(self) -> float:
@@ -148,170 +271,369 @@ class GearboxSimulator:
         return self._sample_index / self.sample_rate
 
     @property
-    def filter_delay(self) -> float:
-        """Delay of the anti-alias filter, the same on every channel (s)."""
-        return (len(self._fir) - 1) / 2 * self._config.signal.time_step
+    def static_state(self) -> np.ndarray:
+        """Copy of the static equilibrium the run started from (before the warm-up)."""
+        return self._static_state.copy()
 
     @property
-    def stiffness_table(self):
-        """The mesh stiffness table in use (see :mod:`.stiffness`)."""
-        return self._table
+    def time_step(self) -> float:
+        """Integrator step (s), chosen by :func:`.numerics.choose_time_step`."""
+        return self._time_step
+
+    @property
+    def steps_per_sample(self) -> int:
+        """Integrator steps per output sample (the decimation ratio)."""
+        return self._steps_per_sample
+
+    @property
+    def filter_delay(self) -> float:
+        """Delay of the anti-alias filter, the same on every channel (s)."""
+        return (len(self._fir) - 1) / 2 * self._time_step
+
+    @property
+    def stiffness_table(self) -> StiffnessTable:
+        """The studied pair's mesh stiffness table in use (see :mod:`.stiffness`)."""
+        return self._tables[-1]
 
     def characteristic_frequencies(self) -> dict[str, float]:
         return characteristic_frequencies(self._config)
 
-    # ------------------------------------------------------------ set-up
-
-    def reset(self) -> None:
-        """Back to the configuration given at construction, sample 0, steady state."""
-        self._config = self._initial_config
-        self._table = self._stiffness_model.table(self._config.fault.spall)
-        self._params = self._parameters(self._config)
-        self._table_values = np.ascontiguousarray(self._table.stiffness, dtype=np.float64)
-        self._rng = np.random.default_rng(self._config.signal.seed)
-        self._phases = np.zeros(dyn.N_PHASES)
-        self._y = self._static_equilibrium()
-        n_taps = len(self._fir)
-        self._history = np.zeros((2 * n_taps, dyn.N_RAW))
-        self._history_pos = np.zeros(1, dtype=np.int64)
-        self._sample_index = 0
-        self._tacho_previous_angle = 0.0
-        if self._warmup > 0.0:
-            # also fills the filter history, so sample 0 is already clean
-            self.advance(max(1, round(self._warmup * self.sample_rate)))
-            self._sample_index = 0
-
-    def _parameters(self, config: GearboxConfig) -> np.ndarray:
-        g = config.gears
-        geo = self.geometry
-        rb1, rb2 = geo.base_radius1, geo.base_radius2
-        crack = CrackStiffness.from_config(config, rb1)
-        omega1 = config.operating.pinion_speed
-        t1 = config.operating.load_torque
-        j1, j2 = g.pinion.inertia, g.gear.inertia
-        m_equiv = j1 * j2 / (j1 * rb2**2 + j2 * rb1**2)
-        j_rigid = j1 + j2 * (rb1 / rb2) ** 2  # rigid-body rotation seen at the pinion
-        br = config.bearing
-        sup = config.support
-        p = np.zeros(dyn.N_PARAMS)
-        p[dyn.P_INV_MASS :] = 1.0 / self._inertias(config)
-        p[dyn.P_RB1] = rb1
-        p[dyn.P_RB2] = rb2
-        p[dyn.P_COS_ALPHA] = math.cos(g.pressure_angle)
-        p[dyn.P_SIN_ALPHA] = math.sin(g.pressure_angle)
-        p[dyn.P_MESH_DAMPING] = (
-            2.0 * g.mesh_damping_ratio * math.sqrt(self.healthy_mean_stiffness * m_equiv)
-        )
-        p[dyn.P_T1] = t1
-        p[dyn.P_T2] = t1 * rb2 / rb1  # = T1 z2/z1 (paper eqs 13-18)
-        p[dyn.P_SPEED_SLOPE] = j_rigid / SPEED_TIME_CONSTANT
-        p[dyn.P_OMEGA1] = omega1
-        p[dyn.P_OMEGA2] = omega1 * g.pinion.teeth / g.gear.teeth
-        p[dyn.P_K_SHAFT1] = crack.shaft_stiffness
-        p[dyn.P_K_SHAFT2] = crack.shaft_stiffness
-        p[dyn.P_C_SHAFT] = config.shaft.damping
-        p[dyn.P_DK_X] = crack.delta_kx
-        p[dyn.P_DK_Y] = crack.delta_ky
-        p[dyn.P_COS_THETA] = math.cos(crack.initial_angle)
-        p[dyn.P_SIN_THETA] = math.sin(crack.initial_angle)
-        p[dyn.P_WHIRL] = crack.whirl_amplitude
-        p[dyn.P_K_BALL] = br.contact_stiffness
-        p[dyn.P_C_BALL] = br.contact_damping
-        p[dyn.P_CLEARANCE] = br.radial_clearance
-        ratio = br.ball_diameter / br.pitch_diameter * math.cos(math.radians(br.contact_angle_deg))
-        p[dyn.P_CAGE_RATIO] = 0.5 * (1.0 - ratio)
-        p[dyn.P_K_HOUSING] = sup.housing_stiffness
-        p[dyn.P_C_HOUSING] = sup.housing_damping
-        p[dyn.P_K_SENSOR] = sup.resonator_stiffness
-        p[dyn.P_C_SENSOR] = sup.resonator_damping
-        return p
+    # ------------------------------------------------------------ state
 
     @property
     def state(self) -> np.ndarray:
-        """Copy of the state now: 18 positions then 18 velocities (see dynamics)."""
+        """Copy of the integrator state now: positions, then velocities, in the
+        description's state order (``description.layout.names()``)."""
         return self._y.copy()
+
+    def checkpoint(self) -> SimulatorState:
+        """Everything this simulator carries forward, as a copy (scipy's ``zf``)."""
+        return SimulatorState(
+            self._y.copy(), self._phases.copy(), self._history.copy(),
+            int(self._history_pos[0]), self._sample_index, self._tacho_previous_angle,
+            copy.deepcopy(self._rng.bit_generator.state), self._kernel.topology,
+        )  # fmt: skip
+
+    def restore(self, state: SimulatorState) -> None:
+        """Continue from ``state`` (scipy's ``zi``); it is copied, not kept."""
+        if state.topology != self._kernel.topology or state.y.shape != self._y.shape:
+            raise ValueError("this state belongs to a model of another topology")
+        self._y = state.y.astype(np.float64, copy=True)
+        self._phases = state.phases.astype(np.float64, copy=True)
+        self._history = state.history.astype(np.float64, copy=True)
+        self._history_pos = np.array([state.history_pos], dtype=np.int64)
+        self._sample_index = int(state.sample_index)
+        self._tacho_previous_angle = float(state.tacho_previous_angle)
+        self._rng = np.random.default_rng()
+        self._rng.bit_generator.state = copy.deepcopy(state.rng)
+
+    # ------------------------------------------------------------ set-up
+
+    def _set_config(self, config: GearboxConfig) -> None:
+        """Tables, description and parameter vector for ``config`` (same topology)."""
+        spall = config.fault.spall
+        tables = list(self._healthy_tables)
+        tables[-1] = self._stiffness_models[-1].table(spall) if spall.active else tables[-1]
+        self._tables = tables
+        self._description = drivetrain.describe(config, tables)
+        kernel = getattr(self, "_kernel", None)
+        if kernel is not None:
+            self._params = kernel.parameter_vector(self._description)
+        self._table_values = Kernel.tables(self._description)
+        self._config = config
+
+    def reset(self) -> None:
+        """Back to the configuration given at construction, sample 0, steady state."""
+        self._set_config(self._initial_config)
+        self._rng = np.random.default_rng(self._config.signal.seed)
+        self._phases = np.zeros(self._kernel.n_phases)
+        self._y = self._static_equilibrium()
+        self._static_state = self._y.copy()
+        n_taps = len(self._fir)
+        self._history = np.zeros((2 * n_taps, self._kernel.n_raw))
+        self._history_pos = np.zeros(1, dtype=np.int64)
+        self._sample_index = 0
+        self._tacho_previous_angle = 0.0
+        self._warming_up = False
+        if self._warmup > 0.0:
+            # also fills the filter history, so sample 0 is already clean
+            self._warming_up = True
+            try:
+                self.advance(max(1, round(self._warmup * self.sample_rate)))
+            finally:
+                self._warming_up = False
+            self._sample_index = 0
 
     def derivative(self, y: np.ndarray, elapsed: float = 0.0) -> np.ndarray:
         """Time derivative of state ``y`` at ``elapsed`` seconds from now.
 
-        The nominal phases advance at the current speeds; this is the
-        right-hand side the integrator uses, for reference solvers and checks.
+        The nominal phases advance at their speeds; this is the right-hand side
+        the integrator uses, for reference solvers and checks.
         """
-        p = self._params
-        omega = np.array(
-            [p[dyn.P_OMEGA1], p[dyn.P_OMEGA1] * p[dyn.P_CAGE_RATIO],
-             p[dyn.P_OMEGA2] * p[dyn.P_CAGE_RATIO]]
-        )  # fmt: skip
-        phases = self._phases[:3] + omega * elapsed
+        n_phases = self._kernel.n_phases
+        return self._derivative_at(y, self._phases + self._params[:n_phases] * elapsed)
+
+    def _derivative_at(
+        self, y: np.ndarray, phases: np.ndarray, params: np.ndarray | None = None
+    ) -> np.ndarray:
+        """Time derivative of ``y`` at the nominal ``phases`` (rad)."""
         trig = np.column_stack((np.cos(phases), np.sin(phases))).ravel()
-        dydt = np.empty(dyn.N_STATE)
-        scratch = np.empty(dyn.N_RAW)
-        dyn.rhs(
-            np.ascontiguousarray(y, dtype=np.float64), phases[0], trig, p, self._table_values,
-            self._cos_off, self._sin_off, dydt, scratch,
+        dydt = np.empty(self._kernel.n_state)
+        scratch = np.empty(self._kernel.n_raw)
+        self._kernel.module.rhs(
+            np.ascontiguousarray(y, dtype=np.float64), np.ascontiguousarray(phases, dtype=float),
+            trig, self._params if params is None else params, self._table_values,
+            self._ball_cos, self._ball_sin, dydt, scratch,
         )  # fmt: skip
         return dydt
 
     def _accelerations(self, y: np.ndarray) -> np.ndarray:
-        return self.derivative(y)[dyn.N_DOF :]
+        """Accelerations at rest at the start (every nominal phase 0, as the
+        static equilibrium and the run's start take them)."""
+        n_dof = self._description.layout.n_dof
+        return self._derivative_at(y, np.zeros(self._kernel.n_phases))[n_dof:]
+
+    # ------------------------------------------------------------ static start
+
+    def _fixed_rotation(self) -> int:
+        """The rotation held at 0: the last shaft's (the rigid-body rotation is
+        neutral, so its torque balance repeats the others' and is dropped)."""
+        meshes = self._description.elements_of(GearMesh)
+        return self._description.layout.index(meshes[-1].driven, "rotation")
 
     def _static_equilibrium(self) -> np.ndarray:
-        """Positions where every force balances at rest (gear angle held at 0).
+        """Positions where every force balances at rest (last shaft's angle held at 0).
 
-        The rigid-body rotation is neutral, so the gear angle is fixed and the
-        gear's torque balance, which repeats the pinion's, is dropped.
+        Solved by Powell's hybrid method, then Levenberg-Marquardt if that does
+        not converge (the bearings' clearance and the tabulated mesh stiffness
+        make the residual only piecewise smooth, and hybr stalls at some crack
+        angles); if neither does, in load steps, then a damped settling run at
+        rest from the best guess, polished by the root finder. A start whose
+        residual force is not below :data:`STATIC_RESIDUAL` of the static mesh
+        force raises :class:`StaticEquilibriumError`, and one whose static
+        transmission error or deflections leave no room for vibration inside
+        the divergence guard's bound raises :class:`ConfigError`.
         """
-        free = np.array([i for i in range(dyn.N_DOF) if i != 5])
-        masses = self._inertias(self._config)[free]
-        y = np.zeros(dyn.N_STATE)
-        # start from the mesh deflection under the nominal load
-        y[2] = self._params[dyn.P_T1] / self.geometry.base_radius1 / self._table_values[0]
-        y[2] /= self.geometry.base_radius1
+        d = self._description
+        layout = d.layout
+        fixed = self._fixed_rotation()
+        free = np.array([i for i in range(layout.n_dof) if i != fixed])
+        guess = np.zeros(layout.n_state)
+        # start from each mesh's deflection under the nominal load, output side first
+        meshes = d.elements_of(GearMesh)
+        torques = [self._config.operating.load_torque]
+        for mesh in meshes[:-1]:
+            torques.append(torques[-1] * mesh.base_radius_driven / mesh.base_radius_driver)
+        for mesh, torque in zip(reversed(meshes), reversed(torques), strict=True):
+            delta = torque / mesh.base_radius_driver / mesh.table[0]
+            driven = guess[layout.index(mesh.driven, "rotation")]
+            guess[layout.index(mesh.driver, "rotation")] = (
+                delta / mesh.sense - mesh.base_radius_driven * driven
+            ) / mesh.base_radius_driver
+        tolerance = STATIC_RESIDUAL * self._static_mesh_force()
+        best = guess
+        linear = self._linear_static_guess(free)
+        attempts = (
+            lambda: self._solve_static(guess, free, "hybr"),
+            lambda: self._solve_static(linear, free, "hybr"),
+            lambda: self._solve_static(linear, free, "lm"),
+            lambda: self._solve_in_load_steps(linear, free),
+            lambda: self._solve_static(self._settle_at_rest(linear), free, "lm"),
+        )
+        for attempt in attempts:
+            y = attempt()
+            if self.static_residual(y) < self.static_residual(best):
+                best = y
+            if self.static_residual(best) < tolerance:
+                self._check_static_room(best)
+                return best
+        raise StaticEquilibriumError(
+            f"no static equilibrium found: residual force {self.static_residual(best):.3g} N "
+            f"after root finding, load stepping and a damped settling run (allowed < "
+            f"{tolerance:.3g} N, "
+            f"{STATIC_RESIDUAL:g} of the static mesh force); configuration: "
+            f"{configuration_text(self._config)}"
+        )
+
+    def _linear_static_guess(self, free: np.ndarray) -> np.ndarray:
+        """Static deflections of the linearised model (:mod:`.numerics`, every
+        element as at rest at the start): gravity, the motor and brake torques
+        and the whirl offsets; a start inside the meshes' contact."""
+        d = self._description
+        layout = d.layout
+        _, stiffness, _ = numerics.linearised_matrices(d, static=True)
+        load = np.zeros(layout.n_dof)
+        for i in layout.translations():  # gravity along -x
+            load[i] = -layout.inertias()[i] * d.gravity
+        for element in d.elements:
+            if isinstance(element, Motor | Brake):
+                load[layout.index(element.body, "rotation")] += element.parameters()["torque"]
+            elif isinstance(element, GearMesh):
+                # delta = u . y - e, e = whirl cos(phase) = whirl at the start
+                for u, k, _ in element.linear_terms(layout, static=True):
+                    load += k * element.whirl * u
+        y = np.zeros(layout.n_state)
+        y[free] = np.linalg.solve(stiffness[np.ix_(free, free)], load[free])
+        return y
+
+    def _solve_in_load_steps(self, guess: np.ndarray, free: np.ndarray) -> np.ndarray:
+        """Continuation in the load: the equilibrium at 1/64 of it, then each
+        doubling from the last, up to the full load (a heavy load applied at
+        once sends the root finder off the mesh's contact)."""
+        full = self._params
+        y = guess
+        try:
+            for fraction in (1 / 64, 1 / 16, 1 / 4, 1 / 2, 1.0):
+                load = self._config.operating.load_torque * fraction
+                operating = dataclasses.replace(self._config.operating, load_torque=load)
+                # not validated: a step may lie below the accepted range
+                stepped = dataclasses.replace(self._config, operating=operating)
+                self._params = self._kernel.parameter_vector(
+                    drivetrain.describe(stepped, self._tables)
+                )
+                y = self._solve_static(y, free, "hybr")
+                if self.static_residual(y) > STATIC_RESIDUAL * self._static_mesh_force():
+                    y = self._solve_static(y, free, "lm")
+        finally:
+            self._params = full
+        return y
+
+    def _static_mesh_force(self) -> float:
+        """The studied mesh's static force (N): its pinion's torque over its base radius."""
+        return drivetrain.studied_pinion_torque(self._config) / self.geometry.base_radius1
+
+    def _solve_static(self, start: np.ndarray, free: np.ndarray, method: str) -> np.ndarray:
+        n_dof = self._description.layout.n_dof
+        masses = self._description.inertias()[free]
+        y = start.copy()
+        y[n_dof:] = 0.0
 
         def residual(x: np.ndarray) -> np.ndarray:
-            y[free] = x * 1e-6
+            y[free] = x * 1e-6  # in micrometres (and microradians): well scaled
             return self._accelerations(y)[free] * masses
 
-        solution = optimize.root(residual, y[free] * 1e6, method="hybr", tol=1e-12)
+        solution = optimize.root(residual, start[free] * 1e6, method=method, tol=1e-12)
         y[free] = solution.x * 1e-6
         return y
 
-    @staticmethod
-    def _inertias(config: GearboxConfig) -> np.ndarray:
-        """Mass or moment of inertia of each degree of freedom, in DOF order."""
-        g = config.gears
-        sup = config.support
-        shaft_side = [sup.inner_race_mass] * 2 + [sup.housing_mass] * 2 + [sup.resonator_mass] * 2
-        return np.array(
-            [
-                g.pinion.mass,
-                g.pinion.mass,
-                g.pinion.inertia,
-                g.gear.mass,
-                g.gear.mass,
-                g.gear.inertia,
-            ]
-            + shaft_side * 2
-        )
+    def static_residual(self, y: np.ndarray) -> float:
+        """Largest net force (N) on any body of state ``y`` at rest at the start
+        (nominal phases 0), torques as forces at the base circles of their
+        meshes, the last shaft's torque left out (see above)."""
+        d = self._description
+        layout = d.layout
+        at_rest = y.copy()
+        at_rest[layout.n_dof :] = 0.0
+        forces = self._accelerations(at_rest) * d.inertias()
+        radius: dict[int, float] = {}
+        for mesh in d.elements_of(GearMesh):
+            radius.setdefault(layout.index(mesh.driver, "rotation"), mesh.base_radius_driver)
+            radius.setdefault(layout.index(mesh.driven, "rotation"), mesh.base_radius_driven)
+        for i, r in radius.items():
+            forces[i] /= r
+        forces[self._fixed_rotation()] = 0.0
+        return float(np.max(np.abs(forces))) if np.all(np.isfinite(forces)) else math.inf
+
+    def _remove_rigid_rotation(self, y: np.ndarray) -> None:
+        """Turn every shaft along the rigid-body rotation (no force changes) so
+        that the last shaft's angle is 0 again."""
+        layout = self._description.layout
+        meshes = self._description.elements_of(GearMesh)
+        shift = {meshes[-1].driven: -y[self._fixed_rotation()]}
+        for mesh in reversed(meshes):  # r_b1 dtheta_1 + r_b2 dtheta_2 = 0 on each mesh
+            shift[mesh.driver] = -mesh.base_radius_driven * shift[mesh.driven] / (
+                mesh.base_radius_driver
+            )
+        for body, delta in shift.items():
+            y[layout.index(body, "rotation")] += delta
+
+    def _settle_at_rest(self, start: np.ndarray) -> np.ndarray:
+        """Integrate the model at rest (no rotation) until it stops moving.
+
+        The nominal speeds are set to zero, so the meshes and the crack stay
+        where they are at angle 0 and the damping brings every body to its
+        static position; the neutral rigid-body rotation is then taken out so
+        the last shaft's angle is 0 again.
+        """
+        k = self._kernel
+        p = self._params.copy()
+        p[: k.n_phases] = 0.0
+        for mesh in self._description.elements_of(GearMesh):
+            p[k.params.offsets[(mesh.name, "whirl_rate")]] = 0.0  # -whirl * speed
+        y = start.copy()
+        phases = np.zeros(k.n_phases)
+        fir = np.ones(1)
+        history = np.zeros((2, k.n_raw))
+        history_pos = np.zeros(1, dtype=np.int64)
+        steps = 64
+        blocks = max(1, round(SETTLING_TIME / (steps * self._time_step)))
+        out = np.empty((blocks, k.n_raw))
+        bad = k.module.advance(
+            y, phases, p, self._table_values, self._ball_cos, self._ball_sin,
+            self._time_step, steps, blocks, fir, history, history_pos, out, np.empty((0, 1)),
+            SETTLING_BOUND,
+        )  # fmt: skip
+        if bad >= 0:
+            return start
+        self._remove_rigid_rotation(y)
+        y[self._description.layout.n_dof :] = 0.0
+        return y
+
+    def _check_static_room(self, y: np.ndarray) -> None:
+        """Reject a start whose static displacements leave no room for vibration."""
+        allowed = numerics.STATIC_FRACTION_OF_BOUND * numerics.DISPLACEMENT_BOUND
+        values = self._kernel.module.guard_values(y, self._params)
+        name, value = max(values, key=lambda item: abs(item[1]))
+        if abs(value) > allowed:
+            raise ConfigError(
+                f"operating.load_torque = {self._config.operating.load_torque!r} is out of range "
+                f"for this gearbox: its static {name} would be {value * 1e3:.3g} mm, allowed "
+                f"<= {allowed * 1e3:g} mm (half the divergence guard's "
+                f"{numerics.DISPLACEMENT_BOUND * 1e3:g} mm, to leave room for the vibration); "
+                f"configuration: {configuration_text(self._config)}"
+            )
+
+    # ------------------------------------------------------------ diagnostics
+
+    def cage_angles(self, chunk: SimulationChunk) -> np.ndarray:
+        """Cage angle of every bearing (rad, in [0, 2 pi)), ``(n, bearings)``, from a
+        chunk simulated with ``record_states=True``."""
+        if chunk.phases is None:
+            raise ValueError("cage_angles needs a chunk simulated with record_states=True")
+        d = self._description
+        columns = [d.phase_index(b.cage) for b in d.elements_of(BallBearing)]
+        return np.mod(chunk.phases[:, columns], 2.0 * np.pi)
 
     def ball_loads(self, chunk: SimulationChunk, include_damping: bool = True) -> np.ndarray:
-        """Load of every ball (N), shape (n, 2 bearings, balls), from a chunk
-        simulated with ``record_states=True`` (see :mod:`.bearings`)."""
+        """Load of every ball (N), shape (n, bearings, balls), from a chunk
+        simulated with ``record_states=True``, by the integrator's own law
+        (:func:`.elements.ball_bearing.ball_contact_force`).
+
+        ``include_damping=False``: the Hertzian load ``K_b delta^1.5`` alone,
+        which is what the paper plots.
+        """
         if chunk.states is None or chunk.phases is None:
             raise ValueError("ball_loads needs a chunk simulated with record_states=True")
-        return np.stack(
-            [
-                bearings.ball_loads(
-                    chunk.states,
-                    self._config.bearing,
-                    chunk.phases[:, phase],
-                    which,
-                    include_damping,
-                )  # fmt: skip
-                for which, (_, _, phase) in bearings.BEARING_NODES.items()
-            ],
-            axis=1,
-        )
+        cages = self.cage_angles(chunk)
+        layout = self._description.layout
+        loads = []
+        for k, bearing in enumerate(self._description.elements_of(BallBearing)):
+            relative = bearings.relative_motion(chunk.states, layout, bearing)
+            loads.append(bearing.loads(relative, cages[:, k], include_damping))
+        return np.stack(loads, axis=1)
+
+    def mesh_pair_forces(self, chunk: SimulationChunk) -> np.ndarray:
+        """Force carried by each tooth pair of the studied mesh (N), ``(n, pinion
+        teeth)``, from a chunk simulated with ``record_states=True``, by the
+        mesh's own laws (:meth:`.elements.GearMesh.pair_forces`)."""
+        if chunk.states is None or chunk.phases is None:
+            raise ValueError("mesh_pair_forces needs a chunk simulated with record_states=True")
+        mesh = self._studied_mesh()
+        phase = chunk.phases[:, self._description.phase_index(mesh.phase)]
+        return mesh.pair_forces(chunk.states, phase, self._description.layout)
+
+    def _studied_mesh(self) -> GearMesh:
+        return [m for m in self._description.elements_of(GearMesh) if m.channels][0]
 
     # ------------------------------------------------------------ changes
 
@@ -338,12 +660,7 @@ class GearboxSimulator:
         if noise_std is not None:
             changes["signal"] = dataclasses.replace(config.signal, noise_std=noise_std)
         new = config.replace(**changes)  # validates
-        if new.fault.spall != config.fault.spall:
-            table = self._stiffness_model.table(new.fault.spall)
-            self._table = table
-            self._table_values = np.ascontiguousarray(table.stiffness, dtype=np.float64)
-        self._params = self._parameters(new)
-        self._config = new
+        self._set_config(new)
         return new
 
     def reconfigure(self, config: GearboxConfig) -> None:
@@ -364,41 +681,84 @@ class GearboxSimulator:
 
     # ------------------------------------------------------------ running
 
+    def try_configuration(self, config: GearboxConfig, n_samples: int) -> None:
+        """Simulate ``n_samples`` with ``config`` from the current state, then put
+        everything back as it was; raises :class:`DivergenceError` (or
+        :class:`ConfigError`) if that change would make the model diverge."""
+        saved, saved_config = self.checkpoint(), self._config
+        try:
+            self.reconfigure(config)
+            self._integrate(n_samples, record_states=False)
+        finally:
+            self._set_config(saved_config)
+            self.restore(saved)
+
     def _integrate(self, n_samples: int, record_states: bool) -> tuple[np.ndarray, np.ndarray]:
-        sig = self._config.signal
-        out = np.empty((n_samples, dyn.N_RAW))
-        states = np.empty((n_samples if record_states else 0, dyn.N_STATE + dyn.N_PHASES))
-        dyn.advance(
+        k = self._kernel
+        out = np.empty((n_samples, k.n_raw))
+        states = np.empty((n_samples if record_states else 0, k.n_state + k.n_phases))
+        saved = (self._y.copy(), self._phases.copy(), self._history.copy(), self._history_pos[0])
+        bad = k.module.advance(
             self._y, self._phases, self._params, self._table_values,
-            self._cos_off, self._sin_off, sig.time_step, sig.steps_per_sample, n_samples,
+            self._ball_cos, self._ball_sin, self._time_step, self._steps_per_sample, n_samples,
             self._fir, self._history, self._history_pos, out, states,
+            numerics.DISPLACEMENT_BOUND,
         )  # fmt: skip
+        if bad >= 0:
+            reason = self._divergence_reason(self._y)
+            # back to the start of this chunk, as if it had not been asked for
+            self._y, self._phases, self._history = saved[0], saved[1], saved[2]
+            self._history_pos[0] = saved[3]
+            index = self._sample_index + bad
+            where = (
+                f"in the warm-up, {self._warmup:g} s before sample 0" if self._warming_up
+                else f"at sample {index} (t = {index / self.sample_rate:.6g} s)"
+            )  # fmt: skip
+            raise DivergenceError(
+                f"the model diverged {where}: {reason}; configuration: "
+                f"{configuration_text(self._config)}",
+                sample_index=index,
+            )
         return out, states
+
+    def _divergence_reason(self, y: np.ndarray) -> str:
+        """What the divergence guard saw in the state ``y`` (the kernel's guard_values)."""
+        if not np.all(np.isfinite(y)):
+            return "the state is not finite"
+        values = self._kernel.module.guard_values(y, self._params)
+        name, value = max(values, key=lambda item: abs(item[1]))
+        return (
+            f"{name} {value * 1e3:.4g} mm is beyond the physical bound "
+            f"+-{numerics.DISPLACEMENT_BOUND * 1e3:g} mm"
+        )
 
     def advance(self, n_samples: int, record_states: bool = False) -> SimulationChunk:
         """Simulate the next ``n_samples`` output samples."""
         if n_samples < 1:
             raise ValueError(f"n_samples = {n_samples!r} is out of range: allowed >= 1")
         sig = self._config.signal
+        k = self._kernel
         out, states = self._integrate(n_samples, record_states)
-        accel = out[:, : dyn.C_ACC_2Y + 1].copy()
+        n_sensors = len(self._description.sensors)
+        accel = out[:, :n_sensors].copy()
         if sig.noise_std > 0.0:
             accel += self._rng.normal(0.0, sig.noise_std, size=accel.shape)
-        angle = np.mod(np.arctan2(out[:, dyn.C_ANGLE_SIN], out[:, dyn.C_ANGLE_COS]), 2.0 * np.pi)
+        angle = np.mod(np.arctan2(out[:, k.n_raw - 1], out[:, k.n_raw - 2]), 2.0 * np.pi)
         previous = np.concatenate(([self._tacho_previous_angle], angle[:-1]))
         tacho = (angle < previous).astype(np.float64)  # wrapped past 2 pi
         self._tacho_previous_angle = float(angle[-1])
+        mesh = self._studied_mesh().name
         chunk = SimulationChunk(
             first_sample_index=self._sample_index,
             sample_rate=sig.sample_rate,
             accel=accel,
-            mesh_force=out[:, dyn.C_MESH_FORCE].copy(),
-            mesh_stiffness=out[:, dyn.C_MESH_STIFFNESS].copy(),
-            transmission_error=out[:, dyn.C_TE].copy(),
+            mesh_force=out[:, k.channel(f"{mesh}.force")].copy(),
+            mesh_stiffness=out[:, k.channel(f"{mesh}.stiffness")].copy(),
+            transmission_error=out[:, k.channel(f"{mesh}.transmission_error")].copy(),
             pinion_angle=angle,
             tacho=tacho,
-            states=states[:, : dyn.N_STATE] if record_states else None,
-            phases=states[:, dyn.N_STATE :] if record_states else None,
+            states=states[:, : k.n_state] if record_states else None,
+            phases=states[:, k.n_state :] if record_states else None,
         )
         self._sample_index += n_samples
         return chunk
@@ -413,6 +773,24 @@ class GearboxSimulator:
             n_total -= n
         return concatenate_chunks(pieces)
 
+
+def fault_response(
+    sim: GearboxSimulator,
+    duration: float,
+    spall: SpallFault | None = None,
+    crack: CrackFault | None = None,
+) -> tuple[SimulationChunk, SimulationChunk]:
+    """The same state run ``duration`` s without, then with the fault: (healthy, faulty).
+
+    Their difference is what the fault alone does (the "fault response"). The
+    simulator is left after the faulty run, with the fault in effect.
+    """
+    start = sim.checkpoint()
+    healthy = sim.run(duration)
+    sim.restore(start)
+    sim.update(spall=spall, crack=crack)
+    faulty = sim.run(duration)
+    return healthy, faulty
 
 def concatenate_chunks(chunks: list[SimulationChunk]) -> SimulationChunk:
     """Join consecutive chunks into one."""

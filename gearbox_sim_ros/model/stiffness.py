@@ -83,7 +83,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .config import GearboxConfig, GearPairConfig, MaterialConfig, SpallFault
+from .config import ConfigError, GearboxConfig, GearPairConfig, MaterialConfig, SpallFault
 from .geometry import GearPairGeometry, involute
 
 FloatArray = NDArray[np.float64]
@@ -379,6 +379,62 @@ def spall_pocket(geometry: GearPairGeometry, spall: SpallFault) -> Pocket | None
     return Pocket(r_low, min(rb * math.hypot(1.0, phi_high), ra), spall.depth, spall.width)
 
 
+def pinion_tooth_thickness(geometry: GearPairGeometry, radius: float) -> float:
+    """Chordal thickness (m) of a pinion tooth at ``radius``, as the compliance
+    integrals model it: ``2 r sin(alpha2 - inv(arccos(r_b / r)))`` on the
+    involute, the straight part's ``2 r_b sin(alpha2)`` below the base circle."""
+    g = geometry
+    if radius <= g.base_radius1:
+        return 2.0 * g.base_radius1 * math.sin(g.half_tooth_angle1)
+    half_angle = g.half_tooth_angle1 - involute(math.acos(g.base_radius1 / radius))
+    return 2.0 * radius * math.sin(half_angle)
+
+
+def pinion_flank_length(geometry: GearPairGeometry) -> float:
+    """Profile length (m) of a pinion flank from the root to the tip circle: the
+    straight part below the base circle (if any) and the involute arc
+    ``r_b phi_a^2 / 2`` above it (as :func:`spall_pocket` measures a spall)."""
+    g = geometry
+    rb, ra, rf = g.base_radius1, g.tip_radius1, g.root_radius1
+    straight = 0.0
+    if rf < rb:
+        hb = rb * math.sin(g.half_tooth_angle1)
+        straight = rb * math.cos(g.half_tooth_angle1) - math.sqrt(rf**2 - hb**2)
+    return straight + 0.5 * rb * ((ra / rb) ** 2 - 1.0)
+
+
+def check_spall_geometry(geometry: GearPairGeometry, spall: SpallFault) -> None:
+    """Raise :class:`ConfigError` for a spall that cannot exist on the tooth.
+
+    Longer than the whole flank (root to tip circle along the profile) it
+    cannot be under any reading of its position. (One that runs past the tip
+    from its position is cut at the tip, as is the paper's own spall under
+    today's reading of L: 1.36 of its 2 mm lie on the tooth; the reading is
+    issue 10's to choose, so that is not refused here.)
+
+    A pocket at least as deep as the tooth is thick would go through it: the
+    depth is measured against the tooth's chordal thickness at the spall's
+    tipward edge (the thinnest place it covers; see
+    :func:`pinion_tooth_thickness`).
+    """
+    pocket = spall_pocket(geometry, spall)
+    if pocket is None:
+        return
+    flank = pinion_flank_length(geometry)
+    if spall.length > flank:
+        raise ConfigError(
+            f"fault.spall.length = {spall.length!r} is out of range: allowed <= {flank:.4g} m, "
+            "the pinion flank's whole profile from the root to the tip circle"
+        )
+    thickness = pinion_tooth_thickness(geometry, pocket.r_high)
+    if spall.depth >= thickness:
+        raise ConfigError(
+            f"fault.spall.depth = {spall.depth!r} is out of range: allowed < {thickness:.4g} m, "
+            f"the pinion tooth's thickness at the spall's tipward edge (radius "
+            f"{pocket.r_high:.4g} m); a deeper pocket would go through the tooth"
+        )
+
+
 @dataclass(frozen=True, eq=False)
 class StiffnessTable:
     """Mesh stiffness over one pinion revolution.
@@ -394,12 +450,16 @@ class StiffnessTable:
         whose contact is lost in a full-width spall band is not counted).
     contact_ratio : float
         Transverse contact ratio epsilon.
+    tooth_stiffness : ndarray, optional
+        ``(N1, n)``: stiffness of the pair formed by each pinion tooth (0 while
+        it is out of contact); the rows sum to ``stiffness``.
     """
 
     angle: FloatArray
     stiffness: FloatArray
     pairs_in_contact: NDArray[np.int_]
     contact_ratio: float
+    tooth_stiffness: FloatArray | None = None
 
     @property
     def mean(self) -> float:
@@ -455,7 +515,13 @@ class MeshStiffness:
 
     @classmethod
     def from_config(cls, config: GearboxConfig) -> MeshStiffness:
+        """The studied pair ``config.gears``."""
         return _mesh_for(config.gears, config.material)
+
+    @classmethod
+    def from_pair(cls, gears: GearPairConfig, material: MaterialConfig) -> MeshStiffness:
+        """Any pair (cached per pair and material)."""
+        return _mesh_for(gears, material)
 
     # ------------------------------------------------------------ per pair
 
@@ -553,13 +619,15 @@ class MeshStiffness:
             curves[spall.tooth] = spalled
         total = np.zeros(n)
         pairs = np.zeros(n, dtype=np.int_)
+        per_tooth = np.zeros((n1, n))
         local = np.arange(s.size)
         for i, curve in enumerate(curves):
             idx = (i * p + local) % n
             total[idx] += curve
             pairs[idx] += curve > 0.0
+            per_tooth[i, idx] = curve
         angle = np.arange(n) * (2.0 * math.pi / n)
-        return StiffnessTable(angle, total, pairs, g.contact_ratio)
+        return StiffnessTable(angle, total, pairs, g.contact_ratio, per_tooth)
 
 
 @functools.lru_cache(maxsize=8)

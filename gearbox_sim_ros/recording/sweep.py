@@ -44,6 +44,7 @@ from typing import Any, Protocol
 import yaml
 
 from ..model.config import ConfigError, GearboxConfig, SignalConfig, load_config
+from ..model.simulator import SimulationError
 from ..model.strict_yaml import YamlInputError, load_yaml
 from ..scenario import LIVE_PARAMETERS, apply_live_values, parse_scenario
 from ..session import SessionOptions
@@ -374,7 +375,7 @@ def run_case(job: dict[str, Any], stop: Callable[[], bool] | None = None) -> dic
         entry["status"] = "interrupted" if result.interrupted else STATUS_COMPLETE
         entry["duration_s"] = result.duration
         entry["messages"] = result.messages
-    except (ConfigError, RecordingError, ValueError, OSError) as error:
+    except (ConfigError, RecordingError, SimulationError, ValueError, OSError) as error:
         entry["status"] = "failed"
         entry["error"] = str(error)
     finally:

@@ -1,4 +1,11 @@
-"""The 18-degree-of-freedom equations of motion and the compiled RK4 stepper.
+"""FROZEN REFERENCE, not used by the package: the hand-inlined 18-DOF kernel as it
+was before the model was assembled from elements (``gearbox_sim_ros/model/dynamics.py``
+at h/integrity-model 9366d81: the integrity fixes in, the divergence guard
+included), kept only as the speed reference of ``benchmarks/element_kernel.py``.
+Do not edit it to follow the model; a physics change shows up as a deviation
+in that benchmark, which is expected.
+
+The 18-degree-of-freedom equations of motion and the compiled RK4 stepper.
 
 Degrees of freedom (paper assumption 1; X vertical, gravity along -X):
 
@@ -90,6 +97,8 @@ N_PARAMS = P_INV_MASS + N_DOF
 (PH_PINION, PH_CAGE1, PH_CAGE2, N_PHASES) = range(4)
 
 TWO_PI = 2.0 * math.pi
+#: output samples between full checks of the divergence guard (see advance)
+GUARD_PERIOD = 8
 
 
 # ``error_model="numpy"`` everywhere: nothing here divides by a run-time value
@@ -327,8 +336,19 @@ def advance(
     history_pos: np.ndarray,
     out: np.ndarray,
     states: np.ndarray,
-) -> None:
+    bound: float,
+) -> int:
     """Advance ``n_samples`` output samples with classical RK4.
+
+    Returns -1, or the index of the sample at which the divergence guard
+    fired: a state that is not finite, or a transmission error, shaft
+    deflection (gear centre to inner race) or bearing deflection (inner race
+    to housing) beyond ``bound`` (m). The transmission error is checked after
+    every output sample, the whole state and the deflections after every
+    ``GUARD_PERIOD``-th and after the last (so the state handed back is always
+    checked; this keeps the guard's cost near 1 %). Then it stops at once;
+    ``y``, ``phases``, ``history`` and ``out`` from that sample on are garbage
+    and the caller restores its own copy.
 
     Everything it calls is inlined by numba (``inline="always"``), so its
     machine code depends on its own source only. A separately compiled callee
@@ -364,6 +384,12 @@ def advance(
         inc_full[2 * k + 1] = math.sin(omega[k] * dt)
     pos = history_pos[0]
     record = states.shape[0] > 0
+    # the guard tests the exponent bits: with fastmath the compiler may assume
+    # every float is finite and fold math.isfinite (or x != x) away
+    y_bits = y.view(np.int64)
+    raw_bits = raw.view(np.int64)
+    exponent = np.int64(0x7FF0000000000000)
+    status = -1
     for sample in range(n_samples):
         for _ in range(steps_per_sample):
             phi = phases[PH_PINION]
@@ -423,4 +449,84 @@ def advance(
                 states[sample, i] = y[i]
             for k in range(N_PHASES):
                 states[sample, N_STATE + k] = phases[k]
+        # divergence guard. Every output sample: the transmission error, which
+        # every body couples into, so a non-finite state reaches it within a few
+        # steps. Every GUARD_PERIOD-th sample and the last one: the whole state
+        # and the shaft and bearing deflections (the state carried to the next
+        # call is always checked).
+        te_bits = raw_bits[C_TE]
+        if (te_bits & exponent) == exponent or abs(raw[C_TE]) > bound:
+            status = sample
+            break
+        if sample % GUARD_PERIOD == GUARD_PERIOD - 1 or sample == n_samples - 1:
+            non_finite = 0
+            for i in range(N_STATE):
+                non_finite |= (y_bits[i] & exponent) == exponent
+            if non_finite:
+                status = sample
+                break
+            worst = 0.0
+            for a, b in ((0, 6), (1, 7), (3, 12), (4, 13), (6, 8), (7, 9), (12, 14), (13, 15)):
+                worst = max(worst, abs(y[a] - y[b]))
+            if worst > bound:
+                status = sample
+                break
     history_pos[0] = pos
+    return status
+
+
+# ---------------------------------------------------------------- frozen set-up
+# the parameter vector as gearbox_sim_ros/model/simulator.py built it at d41b326
+
+
+def parameter_vector(config, healthy_mean_stiffness: float) -> np.ndarray:
+    """``p`` for :func:`advance`, from a ``GearboxConfig`` (the paper's single stage)."""
+    from gearbox_sim_ros.model.geometry import GearPairGeometry
+    from gearbox_sim_ros.model.shaft import CrackStiffness
+
+    g = config.gears
+    geo = GearPairGeometry.from_config(g)
+    rb1, rb2 = geo.base_radius1, geo.base_radius2
+    crack = CrackStiffness.from_config(config, rb1)
+    omega1 = config.operating.pinion_speed
+    t1 = config.operating.load_torque
+    j1, j2 = g.pinion.inertia, g.gear.inertia
+    m_equiv = j1 * j2 / (j1 * rb2**2 + j2 * rb1**2)
+    j_rigid = j1 + j2 * (rb1 / rb2) ** 2
+    br = config.bearing
+    sup = config.support
+    shaft_side = [sup.inner_race_mass] * 2 + [sup.housing_mass] * 2 + [sup.resonator_mass] * 2
+    inertias = np.array(
+        [g.pinion.mass, g.pinion.mass, g.pinion.inertia, g.gear.mass, g.gear.mass, g.gear.inertia]
+        + shaft_side * 2
+    )
+    p = np.zeros(N_PARAMS)
+    p[P_INV_MASS:] = 1.0 / inertias
+    p[P_RB1] = rb1
+    p[P_RB2] = rb2
+    p[P_COS_ALPHA] = math.cos(g.pressure_angle)
+    p[P_SIN_ALPHA] = math.sin(g.pressure_angle)
+    p[P_MESH_DAMPING] = 2.0 * g.mesh_damping_ratio * math.sqrt(healthy_mean_stiffness * m_equiv)
+    p[P_T1] = t1
+    p[P_T2] = t1 * rb2 / rb1
+    p[P_SPEED_SLOPE] = j_rigid / 0.05
+    p[P_OMEGA1] = omega1
+    p[P_OMEGA2] = omega1 * g.pinion.teeth / g.gear.teeth
+    p[P_K_SHAFT1] = crack.shaft_stiffness
+    p[P_K_SHAFT2] = crack.shaft_stiffness
+    p[P_C_SHAFT] = config.shaft.damping
+    p[P_DK_X] = crack.delta_kx
+    p[P_DK_Y] = crack.delta_ky
+    p[P_COS_THETA] = math.cos(crack.initial_angle)
+    p[P_SIN_THETA] = math.sin(crack.initial_angle)
+    p[P_WHIRL] = crack.whirl_amplitude
+    p[P_K_BALL] = br.contact_stiffness
+    p[P_C_BALL] = br.contact_damping
+    p[P_CLEARANCE] = br.radial_clearance
+    ratio = br.ball_diameter / br.pitch_diameter * math.cos(math.radians(br.contact_angle_deg))
+    p[P_CAGE_RATIO] = 0.5 * (1.0 - ratio)
+    p[P_K_HOUSING] = sup.housing_stiffness
+    p[P_C_HOUSING] = sup.housing_damping
+    p[P_K_SENSOR] = sup.resonator_stiffness
+    p[P_C_SENSOR] = sup.resonator_damping
+    return p
