@@ -191,7 +191,7 @@ def test_same_seed_gives_the_same_signal_and_the_same_grades(tmp_path):
         "name": "repeat", "detection_window_s": 2.0, "node": {"noise_std": 0.02},
         "seeds": [1, 2],
         "scenarios": [{"name": "spall", "fault": "spall", "severities": ["severe"],
-                       "run_in_s": 4.0, "after_s": 2.0}],
+                       "run_in_s": 3.0, "after_s": 1.5}],
     }  # fmt: skip
     monitor = MONITOR + " -p baseline_windows:=3"
     first = evaluate(tmp_path, monitor, "/gearbox/indicators", suite, None, "--speed", "2",
