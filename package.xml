@@ -28,8 +28,17 @@
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-tqdm</exec_depend>
   <exec_depend>python3-rosbags-pip</exec_depend>
-  <!-- no rosdep key in rosdistro: rosdep/gearbox_sim_ros.yaml maps it to pip (README) -->
+  <exec_depend>python3-h5py</exec_depend>
+  <!-- the installed pytest plugin (the gearbox_sim fixture for users' tests) -->
+  <exec_depend>python3-pytest</exec_depend>
+  <!-- no rosdep key in rosdistro: rosdep/gearbox_sim_ros.yaml maps them to pip (README) -->
   <exec_depend>python3-mcap-pip</exec_depend>
+  <exec_depend>python3-dask-pip</exec_depend>
+  <exec_depend>python3-distributed-pip</exec_depend>
+  <exec_depend>python3-xarray-pip</exec_depend>
+  <exec_depend>python3-pyarrow-pip</exec_depend>
+  <exec_depend>python3-h5netcdf-pip</exec_depend>
+  <exec_depend>python3-foxglove-sdk-pip</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

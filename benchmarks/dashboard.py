@@ -55,9 +55,12 @@ from diagnostic_msgs.msg import DiagnosticArray
 from gearbox_sim_msgs.msg import SignalChunk
 from rclpy.executors import SingleThreadedExecutor
 
-from gearbox_sim_ros.dashboard.headless import chromium
 from gearbox_sim_ros.ros.convert import time_to_ns
 from gearbox_sim_ros.ros.qos import diagnostics_qos, stream_qos
+
+# the browser driver is a test helper (Playwright is a development dependency)
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "test"))
+from headless_browser import chromium  # noqa: E402
 
 BIN = Path(sys.executable).parent
 NS = "/bench_dash"

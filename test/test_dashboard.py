@@ -17,6 +17,7 @@ import re
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 import urllib.error
 import urllib.request
@@ -28,10 +29,10 @@ import numpy as np
 import pytest
 import rclpy
 from gearbox_sim_msgs.msg import ChannelStats, FaultState, SignalChunk, SignalPreview
+from headless_browser import chromium  # test/headless_browser.py
 from rclpy.executors import SingleThreadedExecutor
 
 from gearbox_sim_ros.dashboard.app import resolve_token
-from gearbox_sim_ros.dashboard.headless import chromium
 from gearbox_sim_ros.dashboard.server import is_loopback
 from gearbox_sim_ros.ros.client import NodeClient
 from gearbox_sim_ros.ros.environment import ros_environment
@@ -139,7 +140,11 @@ def rig():
     """Two simulators, one dashboard attached to both, and the observer."""
     observer = Observer()
     sims = {
-        NS_A: _start(str(BIN / "gearbox_sim_node"), "--ros-args", "-r", f"__ns:={NS_A}"),
+        # the node writes bags only below allowed_directories: the tests' temp dirs
+        NS_A: _start(
+            str(BIN / "gearbox_sim_node"), "--ros-args", "-r", f"__ns:={NS_A}",
+            "-p", f"allowed_directories:=['{tempfile.gettempdir()}']",
+        ),
         NS_B: _start(
             str(BIN / "gearbox_sim_node"), "--ros-args", "-r", f"__ns:={NS_B}",
             "-p", "speed_rpm:=1200.0",

@@ -31,9 +31,25 @@ PYTHON_KEYS = {
     "tqdm": "python3-tqdm",
     "rosbags": "python3-rosbags-pip",
     "mcap": "python3-mcap-pip",
+    "h5py": "python3-h5py",
+    "pytest": "python3-pytest",  # the installed pytest plugin (gearbox_sim fixture)
+    "dask": "python3-dask-pip",
+    "distributed": "python3-distributed-pip",
+    "xarray": "python3-xarray-pip",
+    "pyarrow": "python3-pyarrow-pip",
+    "h5netcdf": "python3-h5netcdf-pip",
+    "foxglove": "python3-foxglove-sdk-pip",
 }
 #: keys rosdistro does not have: the repository's rosdep YAML maps them (to pip)
-LOCAL_KEYS = {"python3-mcap-pip": "mcap"}
+LOCAL_KEYS = {
+    "python3-mcap-pip": "mcap",
+    "python3-dask-pip": "dask",
+    "python3-distributed-pip": "distributed",
+    "python3-xarray-pip": "xarray",
+    "python3-pyarrow-pip": "pyarrow",
+    "python3-h5netcdf-pip": "h5netcdf",
+    "python3-foxglove-sdk-pip": "foxglove-sdk",
+}
 INTERFACE_TYPE = re.compile(r"([a-z][a-z0-9_]*)/(?:msg|srv|action)/[A-Z][A-Za-z0-9]*")
 #: ROS packages the code imports that have no wheel on these machines
 ROS_WITHOUT_WHEELS = {"launch", "launch_ros"}

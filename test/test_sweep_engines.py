@@ -1,8 +1,9 @@
 """Sweeps on the local pool and on Dask distributed: same bags, retries, atomic bags.
 
-Offline bags are stamped in simulated time from sample 0 (``start_ns`` = 0)
-and the writer records no wall clock, so the same case and seed give the same
-files byte for byte whichever engine or worker ran them: the tests compare
+With a fixed ``start_ns`` (offline bags default to the wall clock at start,
+as a recording would) the writer records no other clock, so the same case and
+seed give the same files byte for byte whichever engine or worker ran them: the
+tests compare
 whole files (every MCAP file and metadata.yaml). Only the index differs, in
 what was measured about the run (``elapsed_s``, ``worker``).
 """
@@ -24,6 +25,7 @@ from gearbox_sim_ros.recording.sweep import STAGING_DIR, Case, run_sweep
 
 # long enough (1 s of signal, ~0.1 s of work) for the kill test to catch a case mid-bag
 DURATION = 1.0
+START_NS = 1_700_000_000_000_000_000  # fixed stamps: the bags must be comparable
 CASES = [
     Case("healthy", {}),
     Case("spall", {"spall_width_mm": 20.0}),
@@ -56,7 +58,7 @@ def index_without_run_facts(out: Path) -> list[dict]:
 @pytest.fixture(scope="module")
 def local_sweep(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("local") / "ds"
-    result = run_sweep(out, CASES, DURATION, workers=2, progress=False)
+    result = run_sweep(out, CASES, DURATION, start_ns=START_NS, workers=2, progress=False)
     assert not result.failed, result.failed
     return out
 
@@ -66,7 +68,8 @@ def test_dask_engine_writes_the_same_bags_as_the_local_pool(local_sweep, tmp_pat
     scratch = tmp_path / "scratch"  # worker-local directory: bags are copied, then renamed
     scratch.mkdir()
     result = run_sweep(
-        out, CASES, DURATION, progress=False, engine=DaskEngine(workers=2), scratch=scratch
+        out, CASES, DURATION, start_ns=START_NS, progress=False, engine=DaskEngine(workers=2),
+        scratch=scratch,
     )
     assert not result.failed, result.failed
     reference = bag_digests(local_sweep)
@@ -75,7 +78,7 @@ def test_dask_engine_writes_the_same_bags_as_the_local_pool(local_sweep, tmp_pat
     assert index_without_run_facts(out) == index_without_run_facts(local_sweep)
     assert not (out / STAGING_DIR).exists() and not any(scratch.iterdir())
     # resumable in the same way: a second run on the other engine does nothing
-    again = run_sweep(out, CASES, DURATION, workers=2, progress=False)
+    again = run_sweep(out, CASES, DURATION, start_ns=START_NS, workers=2, progress=False)
     assert again.ran == 0 and again.skipped == len(CASES)
 
 
@@ -109,7 +112,7 @@ def test_worker_killed_mid_case_is_retried_and_finished_bags_untouched(local_swe
         results: dict = {}
         runner = threading.Thread(
             target=lambda: results.update(result=run_sweep(
-                out, CASES, DURATION, progress=False,
+                out, CASES, DURATION, start_ns=START_NS, progress=False,
                 engine=DaskEngine(cluster.scheduler_address),
             )),  # fmt: skip
         )

@@ -1,4 +1,5 @@
-"""Debian's headless Chromium driven by Playwright, for the tests, benchmark and screenshots.
+"""Debian's headless Chromium driven by Playwright, for the tests, the benchmark and screenshots
+(a test helper: Playwright is a development dependency, not one of the package).
 
 The browser is the system package (``/usr/bin/chromium``, installed by
 ``scripts/setup.sh``); Playwright (a development dependency) only drives it,
