@@ -53,14 +53,8 @@ def channel_stats_publication(chunk: Publication) -> Publication:
     x = _channels(fields)
     rms = np.asarray(indicators.rms(x, axis=1))
     peak = np.asarray(indicators.peak(x, axis=1))
-    # indicators.kurtosis's definition (m4 / m2^2, biased moments) with d2*d2 for d**4:
-    # numpy's float power costs ~15 ms per simulated second here, the product ~1 ms
-    d = x - x.mean(axis=1, keepdims=True)
-    d2 = d * d
-    m2 = d2.mean(axis=1)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        kurt = (d2 * d2).mean(axis=1) / (m2 * m2)
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore"):  # a constant channel: 0/0
+        kurt = np.asarray(indicators.kurtosis(x, axis=1))
         crest = np.where(rms > 0, peak / np.where(rms > 0, rms, 1.0), 0.0)
     channels = [
         {

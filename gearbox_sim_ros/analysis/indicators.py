@@ -86,8 +86,14 @@ def standardized_moment(x: ArrayLike, order: int, axis: int = -1) -> NDArray[np.
         raise ValueError(f"order must be >= 2, got {order}")
     a = np.asarray(x, dtype=float)
     d = a - np.mean(a, axis=axis, keepdims=True)
-    m2 = np.mean(d * d, axis=axis)
-    mk = np.mean(d**order, axis=axis)
+    d2 = d * d
+    m2 = np.mean(d2, axis=axis)
+    # d**k by products of d*d: numpy's float power is ~15x slower, and the
+    # per-chunk statistics of the live node compute this for every chunk
+    dk = d2 if order % 2 == 0 else d2 * d
+    for _ in range(order // 2 - 1):
+        dk = dk * d2
+    mk = np.mean(dk, axis=axis)
     return mk / m2 ** (order / 2.0)
 
 
