@@ -69,8 +69,8 @@ class BeforeSimulator(GearboxSimulator):
         states = np.empty((n_samples if record_states else 0, frozen.N_STATE + frozen.N_PHASES))
         frozen.advance(
             self._y, self._phases, self._frozen_params, self._table_values[0],
-            self._ball_cos[0], self._ball_sin[0], self._time_step, self._steps_per_sample,
-            n_samples, self._fir, self._history, self._history_pos, out, states,
+            self._ball_cos[0], self._ball_sin[0], self._time_step, self._sampling.down,
+            n_samples, self._fir[0], self._history, self._history_pos, out, states,
         )  # fmt: skip
         return out, states
 

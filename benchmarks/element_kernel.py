@@ -49,7 +49,9 @@ def main() -> int:
     table = np.ascontiguousarray(sim.stiffness_table.stiffness)
     angles = 2.0 * np.pi * np.arange(config.bearing.balls) / config.bearing.balls
     cos_off, sin_off = np.cos(angles), np.sin(angles)
-    fir = sim._fir
+    if sim.sampling.up != 1:
+        raise SystemExit("the frozen kernel decimates by whole steps only: use a rate with up = 1")
+    fir = sim._fir[0]  # the one phase of an integer decimation
     y_old = start.y.copy()
     # the frozen code's phases: pinion, cage 1, cage 2, a spare slot (the
     # generated kernel also has the gear shaft's since issue 10)
@@ -66,7 +68,7 @@ def main() -> int:
     def run_frozen() -> np.ndarray:
         frozen.advance(
             y_old, phases_old, p_old, table, cos_off, sin_off, sim.time_step,
-            sim.steps_per_sample, n, fir, history_old, pos_old, out_old, no_states,
+            sim.sampling.down, n, fir, history_old, pos_old, out_old, no_states,
             DISPLACEMENT_BOUND,
         )  # fmt: skip
         return out_old[:, :4].copy()

@@ -68,6 +68,28 @@ def test_simulate_writes_npz_and_json_summary(capsys, tmp_path):
     assert summary["mean_mesh_force_n"] == pytest.approx(567.6, rel=0.02)
     assert summary["characteristic_frequencies_hz"]["gmf"] == pytest.approx(625.0)
     assert summary["fault"]["spall"]["width"] == pytest.approx(0.02)
+    # the model's own rate, whatever is published: 51.2 kHz is half of it
+    assert summary["model_rate_hz"] == 102400.0
+    assert summary["resampling_up_down"] == [1, 2]
+
+
+def test_simulate_json_names_the_resampling_at_another_rate(capsys):
+    code, out, _ = _run(capsys, "simulate", "--duration", "0.05", "--sample-rate", "32000",
+                        "--json")  # fmt: skip
+    assert code == 0
+    summary = json.loads(out)
+    assert summary["samples"] == 1600
+    assert summary["model_rate_hz"] == 102400.0
+    assert summary["resampling_up_down"] == [5, 16]
+    assert 0.0 < summary["filter_delay_s"] < 1e-3
+
+
+def test_simulate_refuses_a_rate_without_a_small_ratio_in_one_line(capsys):
+    code, out, err = _run(capsys, "simulate", "--duration", "0.05", "--sample-rate", "30000.5")
+    assert code == 2
+    assert err.strip().count("\n") == 0 and "Traceback" not in err
+    assert "signal.sample_rate = 30000.5 is out of range for this model" in err
+    assert "nearest: 30000, 30001 Hz" in err
 
 
 @pytest.mark.parametrize(

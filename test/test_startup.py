@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from gearbox_sim_ros.model.simulator import design_decimation_filter
+from gearbox_sim_ros.model.simulator import FIR_STOPBAND_DB, design_decimation_filter
 
 
 def _modules_after(code: str) -> set[str]:
@@ -50,6 +50,7 @@ def test_simulate_never_imports_scipy_signal(tmp_path):
 
 @pytest.mark.parametrize("steps", [2, 3, 4, 5, 8, 16])
 def test_decimation_filter_is_scipy_firwin_bit_for_bit(steps):
-    n_taps, beta = signal.kaiserord(83.0, 0.2 / (0.5 * steps))
+    # asked 3 dB above the stop band (Kaiser's formulas land ~1 dB short)
+    n_taps, beta = signal.kaiserord(FIR_STOPBAND_DB + 3.0, 0.2 / (0.5 * steps))
     expected = signal.firwin(n_taps | 1, 0.5 / (0.5 * steps), window=("kaiser", beta))
     np.testing.assert_array_equal(design_decimation_filter(steps), expected)

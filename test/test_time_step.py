@@ -12,6 +12,7 @@ from scipy import signal
 from gearbox_sim_ros.model import ConfigError, GearboxConfig, GearboxSimulator, numerics
 from gearbox_sim_ros.model.config import NumericsConfig, SupportConfig
 from gearbox_sim_ros.model.drivetrain import describe_config
+from gearbox_sim_ros.model.simulator import design_decimation_filter
 
 PAPER_SPALL = {"length": 2e-3, "width": 20e-3, "depth": 1e-3}
 
@@ -52,20 +53,26 @@ def test_stiffest_mode_is_that_of_the_models_equations():
     assert estimate * sim.time_step <= sim.config.numerics.radians_per_step
 
 
+MODEL_RATE = 102400.0  # the paper's gearbox at 1 rad per step: 4 x 25.6 kHz
+
+
 @pytest.mark.parametrize("sample_rate", [1000.0, 2000.0, 5000.0, 10000.0, 44100.0, 1e6])
 def test_every_accepted_sample_rate_gives_a_finite_signal(sample_rate):
     """Rates from the bottom to the top of the accepted range (1 kHz to 1 MHz):
-    tied to the output rate, the step went NaN below ~12 kHz."""
+    tied to the output rate, the step went NaN below ~12 kHz. Now every rate
+    runs on the model's step, resampled by up/down."""
     sim = GearboxSimulator(_at_rate(GearboxConfig(), sample_rate), warmup=0.02)
     chunk = sim.run(0.03)
     assert np.all(np.isfinite(chunk.accel))
     assert np.all(np.isfinite(chunk.transmission_error))
-    assert sim.steps_per_sample * sim.time_step * sample_rate == pytest.approx(1.0, rel=1e-12)
+    sampling = sim.sampling
+    assert sim.time_step == 1.0 / MODEL_RATE
+    assert sampling.model_rate * sampling.up / sampling.down == sample_rate
+    assert math.gcd(sampling.up, sampling.down) == 1
     omega = numerics.stiffest_mode(sim.description)
     assert omega * sim.time_step <= 1.0
-    # the largest step that meets the target: one step fewer would not
-    if sim.steps_per_sample > 1:
-        assert omega / (sample_rate * (sim.steps_per_sample - 1)) > 1.0
+    # the lowest multiple of the quantum that meets the target: one fewer would not
+    assert omega / (MODEL_RATE - numerics.MODEL_RATE_QUANTUM) > 1.0
     # RMS of what is in the pass band at 1 kHz (< 400 Hz) is small but real
     assert np.sqrt(np.mean(chunk.accel**2)) > 0.0
 
@@ -81,10 +88,64 @@ def test_a_rate_that_needs_too_many_steps_is_rejected_with_its_limit():
     assert "\n" not in message
     lowest = float(message.split("allowed >= ")[1].split(" Hz")[0])
     model = describe_config(stiff)
-    _, steps = numerics.choose_time_step(_at_rate(stiff, lowest), model)
-    assert steps <= numerics.MAX_STEPS_PER_SAMPLE
+    sampling = numerics.choose_sampling(_at_rate(stiff, lowest), model)
+    assert sampling.steps_per_sample <= numerics.MAX_STEPS_PER_SAMPLE
     with pytest.raises(ConfigError):
-        numerics.choose_time_step(_at_rate(stiff, lowest - 2.0), model)
+        numerics.choose_sampling(_at_rate(stiff, lowest - 2.0), model)
+
+
+def test_a_rate_without_a_small_ratio_to_the_model_rate_is_rejected_with_the_nearest():
+    """30 000.5 Hz is 60001/204800 of the model's 102.4 kHz: a 5-million-tap
+    filter. Refused in one line, naming two nearby whole rates, which work."""
+    with pytest.raises(ConfigError) as error:
+        GearboxSimulator(_at_rate(GearboxConfig(), 30000.5))
+    message = str(error.value)
+    assert message.startswith("signal.sample_rate = 30000.5 is out of range for this model")
+    assert "(this one is 60001/204800)" in message and "\n" not in message
+    nearest = message.split("nearest: ")[1].removesuffix(" Hz").split(", ")
+    assert [float(n) for n in nearest] == [30000.0, 30001.0]
+    model = describe_config(GearboxConfig())
+    for rate in nearest:
+        sampling = numerics.choose_sampling(_at_rate(GearboxConfig(), float(rate)), model)
+        assert max(sampling.up, sampling.down) <= numerics.MAX_RESAMPLING_FACTOR
+
+
+@pytest.mark.parametrize("sample_rate", [32000.0, 44100.0, 204800.0])
+def test_the_output_is_the_model_rate_signal_resampled_by_scipy_upfirdn(sample_rate):
+    """The kernel's polyphase resampler against scipy.signal.upfirdn applied to
+    the same run published at the model's own rate (no filter): the same
+    prototype, so they agree to the per-phase gain normalisation (~1e-5 of the
+    signal). This pins the phase bookkeeping: one step or phase off would put
+    the 16 kHz resonance out by a large fraction."""
+    config = GearboxConfig().paper_ideal().with_spall(**PAPER_SPALL)
+    raw = GearboxSimulator(_at_rate(config, MODEL_RATE), warmup=0.0).run(0.05).accel
+    sim = GearboxSimulator(_at_rate(config, sample_rate), warmup=0.0)
+    ours = sim.run(0.05).accel
+    up, down = sim.sampling.up, sim.sampling.down
+    prototype = design_decimation_filter(max(up, down)) * up
+    # output m is taken after floor((m + 1) down / up) steps: one step later than
+    # upfirdn's sample m, whose first input is the model's sample 0
+    delayed = np.vstack([np.zeros((1, raw.shape[1])), raw])
+    theirs = signal.upfirdn(prototype, delayed, up=up, down=down, axis=0)[1 : ours.shape[0] + 1]
+    error = np.abs(ours - theirs).max(axis=0) / np.sqrt(np.mean(ours**2, axis=0))
+    assert error.max() < 1e-4
+    assert np.all(np.isfinite(ours))
+
+
+def test_a_resampled_run_cut_into_chunks_equals_it_in_one_piece():
+    """The resampling phase is state (SimulatorState.resampling_phase): 32 kHz in
+    chunks of 7, 313 and 1000 samples, and through checkpoint and restore, bit
+    for bit."""
+    config = _at_rate(GearboxConfig(), 32000.0)
+    whole = GearboxSimulator(config, warmup=0.01).advance(2640).accel
+    sim = GearboxSimulator(config, warmup=0.01)
+    pieces = [sim.advance(7).accel, sim.advance(313).accel]
+    saved = sim.checkpoint()
+    assert saved.resampling_phase == (320 * 16) % 5
+    sim.advance(500)
+    sim.restore(saved)
+    pieces += [sim.advance(1000).accel, sim.advance(1320).accel]
+    np.testing.assert_array_equal(np.vstack(pieces), whole)
 
 
 def _band_powers(x: np.ndarray, fs: float, edges: np.ndarray) -> np.ndarray:
@@ -92,46 +153,57 @@ def _band_powers(x: np.ndarray, fs: float, edges: np.ndarray) -> np.ndarray:
     # sums to a constant at that hop; at scipy's default 1/2 it swings between 0.5
     # and 1), so the estimate does not move when the spall's once-per-revolution
     # impulse shifts against the segments: the output's fixed filter delay differs
-    # between rates (0.25 ms at 51.2 kHz, none at 102.4 kHz), and at 1/2 overlap that
-    # alone moved bands carrying 4 % of the power by 1.5 %.
-    n = round(fs * 0.04)  # 25 Hz bins
+    # between rates (0.33 ms at 51.2 kHz, none at 102.4 kHz). 12.5 Hz bins: at 25 Hz
+    # the realistic gearbox's shaft-rate line (runout) sat one bin from 0 Hz, where
+    # its positive- and negative-frequency images overlap in the window's main lobe,
+    # so the lowest band moved 1.4 % with the delay's phase; 2 bins away, 0.2 %.
+    n = round(fs * 0.08)
     freqs, psd = signal.welch(x, fs=fs, nperseg=n, noverlap=3 * n // 4, axis=0)
     df = freqs[1] - freqs[0]
     bands = zip(edges[:-1], edges[1:], strict=True)
     return np.array([psd[(freqs >= lo) & (freqs < hi)].sum(axis=0) * df for lo, hi in bands])
 
 
-@pytest.fixture(scope="module")
-def spectrum_at_51k2():
-    # the paper's gearbox: no sensor noise (drawn per output sample, so its spectrum
-    # depends on the rate by design) and no contact loss (the realistic default's
-    # at 20 N m converges more slowly: README, Numerics)
-    config = GearboxConfig().paper_ideal().with_spall(**PAPER_SPALL)
+def _without_noise(config: GearboxConfig) -> GearboxConfig:
+    # sensor noise is drawn per output sample, so its spectrum depends on the rate
+    # by design
+    return config.replace(signal=dataclasses.replace(config.signal, noise_std=0.0))
+
+
+GEARBOXES = {
+    "paper's, spalled": GearboxConfig().paper_ideal().with_spall(**PAPER_SPALL),
+    "realistic default": _without_noise(GearboxConfig()),
+}
+
+
+@pytest.fixture(scope="module", params=list(GEARBOXES))
+def spectrum_at_51k2(request):
+    config = GEARBOXES[request.param]
     return config, GearboxSimulator(config).run(0.4).accel
 
 
-@pytest.mark.parametrize("sample_rate", [25600.0, 32000.0, 48000.0, 102400.0, 204800.0])
+@pytest.mark.parametrize("sample_rate", [25600.0, 32000.0, 44100.0, 48000.0, 102400.0, 204800.0])
 def test_spectrum_above_25k6_is_that_of_the_default_rate(spectrum_at_51k2, sample_rate):
-    """Below 0.4 fs of both rates, 400 Hz bands of the four accelerometers
-    (spalled gearbox) within 1 % of the 51.2 kHz run: every band at rates that
-    keep the default step (25.6, 102.4 kHz: only the decimation differs);
-    at rates whose step differs, every band carrying at least 0.1 % of the
-    power. Bands 40-85 dB down (between the mesh harmonics) then differ by up
-    to ~27 %: the integrator's accuracy at 1 rad per step, not the decimation
-    (physics.md section 7; README)."""
+    """Below 0.4 fs of both rates, every 400 Hz band of the four accelerometers
+    within 90 dB of the total power is within 1 % of the 51.2 kHz run, on the
+    paper's spalled gearbox and on the realistic default (all of whose bands
+    are within 90 dB). Every rate runs on the model's step, so only the output
+    filter differs. (Before, the step changed with the rate, and bands 40-85 dB
+    down moved by up to 27 %.) Below the 90 dB the 80 dB filter's own alias
+    floor shows: bands of the paper's gearbox 100 dB down move up to 2.1 % at
+    32 kHz, from the ~20 kHz content that folds onto them (0.2 % with a 100 dB
+    filter; why it stays 80 dB: simulator.FIR_STOPBAND_DB)."""
     config, reference = spectrum_at_51k2
     sim = GearboxSimulator(_at_rate(config, sample_rate))
+    assert sim.time_step == 1.0 / MODEL_RATE
     accel = sim.run(0.4).accel
     top = 0.4 * min(sample_rate, 51200.0)
     edges = np.arange(0.0, top + 1.0, 400.0)
     ours = _band_powers(accel, sample_rate, edges)
     ref = _band_powers(reference, 51200.0, edges)
     deviation = np.abs(ours / ref - 1.0)
-    if sim.time_step == 1.0 / 102400.0:
-        assert deviation.max() < 0.01
-    else:
-        share = ref / ref.sum(axis=0)
-        assert deviation[share >= 1e-3].max() < 0.01
+    share = ref / ref.sum(axis=0)
+    assert deviation[share >= 1e-9].max() < 0.01
     assert np.abs(ours.sum(axis=0) / ref.sum(axis=0) - 1.0).max() < 0.01
 
 

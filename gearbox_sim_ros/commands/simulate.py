@@ -47,6 +47,10 @@ def summary(sim: GearboxSimulator, chunk: SimulationChunk, elapsed: float) -> di
         "duration_s": duration,
         "sample_rate_hz": chunk.sample_rate,
         "samples": chunk.n_samples,
+        # the integrator's own rate and how the output is made from it (model/numerics.py)
+        "model_rate_hz": sim.sampling.model_rate,
+        "resampling_up_down": [sim.sampling.up, sim.sampling.down],
+        "filter_delay_s": sim.filter_delay,
         "rms": rms,
         "mean_mesh_force_n": float(chunk.mesh_force.mean()),
         "static_mesh_force_n": studied_pinion_torque(config) / sim.geometry.base_radius1,

@@ -289,16 +289,20 @@ _STEPPER = '''
 
 # nogil: the gearboxes of a fleet (ros/fleet.py) advance in threads, on every core
 @nb.njit(cache=True, fastmath=True, error_model="numpy", nogil=True)
-def advance(y, phases, p, tables, ball_cos, ball_sin, dt, steps_per_sample, n_samples,
-            fir, history, history_pos, out, states, bound, speed, load):
+def advance(y, phases, p, tables, ball_cos, ball_sin, dt, down, up, n_samples,
+            fir, fir_centre, history, history_pos, out, states, bound, speed, load):
     """Advance n_samples output samples with classical RK4 (see model/assemble.py).
 
-    speed, load: factors of the configured speed and load at every output-sample
-    boundary (n_samples + 1 each, linear in between), or both empty (constant 1).
+    The output rate is up/down times the integrator's (a rational resampler:
+    down steps per up output samples). speed, load: factors of the configured
+    speed and load at every output-sample boundary (n_samples + 1 each, linear
+    over the steps in between), or both empty (constant 1).
 
     history: (2 L, N_RAW) double-written ring of the raw channels at the internal
-    rate; each output sample is the FIR fir (L taps) over its last L entries, once
-    every steps_per_sample steps. y, phases, history, history_pos are updated in
+    rate; history_pos: [ring position, resampling phase r in [0, up)]. Each output
+    sample is the filter phase fir[r] (L taps, oldest entry first) over the
+    ring's last L entries; fir_centre[r] is where in those L the filter's centre
+    lies (for the mean channels). y, phases, history, history_pos are updated in
     place. states: (n_samples, N_STATE + N_PHASES) or empty.
 
     Returns -1, or the sample at which the divergence guard fired: a state that
@@ -309,10 +313,10 @@ def advance(y, phases, p, tables, ball_cos, ball_sin, dt, steps_per_sample, n_sa
     the last (the state handed back is always checked). It stops there; y,
     phases, history and out are then garbage and the caller restores its copy.
     """
-    n_taps = fir.shape[0]
+    n_taps = fir.shape[1]
     q = p.copy()  # p with the operating point of the moment
     varying = speed.shape[0] > 0
-    sample_time = steps_per_sample * dt
+    sample_time = 0.0
     s_start = 1.0
     s_rate = 0.0
     l_start = 1.0
@@ -339,6 +343,7 @@ def advance(y, phases, p, tables, ball_cos, ball_sin, dt, steps_per_sample, n_sa
         inc_full[2 * k] = math.cos(omega[k] * dt)
         inc_full[2 * k + 1] = math.sin(omega[k] * dt)
     pos = history_pos[0]
+    phase = history_pos[1]
     record = states.shape[0] > 0
     # the guard tests the exponent bits: with fastmath the compiler may assume
     # every float is finite and fold math.isfinite (or x != x) away
@@ -346,13 +351,19 @@ def advance(y, phases, p, tables, ball_cos, ball_sin, dt, steps_per_sample, n_sa
     exponent = np.int64(0x7FF0000000000000)
     status = -1
     for sample in range(n_samples):
+        # the steps up to this output sample: down per up samples, in whole steps
+        phase += down
+        n_steps = phase // up
+        phase -= n_steps * up
         if varying:
             s_start = speed[sample]
-            s_rate = (speed[sample + 1] - s_start) / sample_time
             l_start = load[sample]
-            l_rate = (load[sample + 1] - l_start) / sample_time
+            if n_steps > 0:
+                sample_time = n_steps * dt
+                s_rate = (speed[sample + 1] - s_start) / sample_time
+                l_rate = (load[sample + 1] - l_start) / sample_time
             q[$OP_RATE] = s_rate
-        for step in range(steps_per_sample):
+        for step in range(n_steps):
             if varying:
                 # the phases' advance under a speed linear over the step, exact
                 s_step = s_start + s_rate * (step * dt)
@@ -419,19 +430,23 @@ $RHS_INLINE
         for c in range(N_RAW + 2):
             out[sample, c] = 0.0
         for k in range(n_taps):
-            weight = fir[k]
+            weight = fir[phase, k]
             for c in range(N_RAW + 2):
                 out[sample, c] += weight * history[pos + k, c]
         # the mean channels: the plain mean of the 2 h + 1 raw values centred where
-        # the FIR is centred (same delay as every other channel), h = S // 2 for
-        # S = steps_per_sample (the window covers the sample's own steps, one
-        # more if S is even); non-negative weights, so no value outside the raw
-        # values' range, unlike the FIR's ripple at a jump
+        # the filter is centred (same delay as every other channel), h = S // 2 for
+        # S = down // up whole steps per sample (the window covers the sample's own
+        # steps, one more if S is even; S = 0, upsampling: the nearest raw value);
+        # non-negative weights, so no value outside the raw values' range, unlike
+        # the FIR's ripple at a jump
         if N_MEAN > 0:
-            box = steps_per_sample // 2
-            if box > (n_taps - 1) // 2:
-                box = (n_taps - 1) // 2
-            centre = pos + (n_taps - 1) // 2
+            offset = fir_centre[phase]
+            box = (down // up) // 2
+            if box > offset:
+                box = offset
+            if box > n_taps - 1 - offset:
+                box = n_taps - 1 - offset
+            centre = pos + offset
             for m in range(N_MEAN):
                 c = MEAN_CHANNELS[m]
                 acc = 0.0
@@ -464,6 +479,7 @@ $GUARD_PERIODIC
                 status = sample
                 break
     history_pos[0] = pos
+    history_pos[1] = phase
     return status
 
 

@@ -3,32 +3,44 @@
 The step belongs to the model, not to the published sample rate. An explicit
 RK4 step ``dt`` is stable only while ``|lambda| dt`` stays below ~2.8 for every
 mode ``lambda`` of the linearised model, and accurate only well inside that.
-:func:`choose_time_step` takes the largest ``|lambda|`` of the model (its
+:func:`choose_sampling` takes the largest ``|lambda|`` of the model (its
 stiffest mode; for the paper's gearbox the four sensor resonators at
 16.09 kHz, zeta 0.054, ahead of the mesh mode at 6.2 kHz) and the accuracy
 target ``numerics.radians_per_step`` (the angle the stiffest mode may turn in
-one step, default 1.0 rad), and picks the largest step that meets it and
-divides the output sample period into a whole number of steps::
+one step, default 1.0 rad), and picks the model's rate: the lowest whole
+multiple of :data:`MODEL_RATE_QUANTUM` (25.6 kHz) at which the stiffest mode
+turns at most that angle per step::
 
-    steps_per_sample = ceil(1 / (sample_rate * radians_per_step / |lambda|_max))
-    dt               = 1 / (sample_rate * steps_per_sample)
+    model_rate = 25.6 kHz * ceil(|lambda|_max / radians_per_step / 25.6 kHz)
+    dt         = 1 / model_rate
 
-At the paper's default (51.2 kHz) that is 2 steps per sample, dt = 9.77 us,
-|lambda| dt = 0.987: the step the model always used there, so the default
-output is unchanged. At 1 rad per step RK4 damps an undamped mode by about
+For the paper's gearbox that is 102.4 kHz, dt = 9.77 us, |lambda| dt = 0.987,
+at every sample rate. (The quantum keeps the ratios to the usual acquisition
+rates small: 51.2 kHz is 1/2 of it, 32 kHz 5/16, 48 kHz 15/32, 44.1 kHz
+441/1024.) At 1 rad per step RK4 damps an undamped mode by about
 (|lambda| dt)^5 / 144 of its amplitude per radian, i.e. it adds ~0.007 to the
-sensor resonators' damping ratio of 0.054; the accuracy target itself is left
-for a later review (see physics.md section 7).
+sensor resonators' damping ratio of 0.054 (see physics.md section 7).
 
-Decimation to the output rate is one polyphase FIR stage for any ratio (see
-``simulator.design_decimation_filter``): its length grows in proportion to
-the ratio (about 26 taps per ratio), so its cost per integrator step, about
-26 multiply-adds per channel, does not depend on the ratio; a multi-stage
-cascade would save part of that, not change its order. What does grow is the
-filter's history (2 L x 10 channels of float64, 17 MB at the cap), so the
-ratio is capped at :data:`MAX_STEPS_PER_SAMPLE`; a configuration that needs
-more (a very stiff model published at a very low rate) is rejected with that
-reason.
+Before issue 8's last part the step was the largest that divided the output
+period into whole steps, so it changed with the rate (7.81 us at 32 kHz, 9.77
+us at 51.2 kHz) and with it the integrator's error: bands 40-85 dB down moved
+by up to 27 % between rates. With one step for every rate the rates differ only
+in their output filter.
+
+The output is the model's signal resampled by the rational factor
+``up / down = sample_rate / model_rate`` (reduced to lowest terms) with one
+polyphase FIR (``simulator.design_resampling_filter``): ``down`` integrator steps
+per ``up`` output samples, each output a weighted sum over the filter phase it
+falls on. A rate above the model's is interpolated: it carries nothing above
+0.4 of the model's rate (41 kHz for the paper's gearbox), which the step does
+not resolve anyway; lower ``numerics.radians_per_step`` for more. The
+prototype filter has ~26 taps per unit of ``max(up, down)``, so a rate whose
+ratio does not reduce to factors of at most :data:`MAX_RESAMPLING_FACTOR` is
+rejected with the nearest rates that work (every whole number of hertz up to
+131 072 Hz works). The filter's history holds ~26 x down/up samples of every
+raw channel, so the steps per sample are capped at
+:data:`MAX_STEPS_PER_SAMPLE`; a configuration that needs more (a very stiff
+model published at a very low rate) is rejected with that reason.
 
 :data:`DISPLACEMENT_BOUND` is the divergence guard's bound: a run whose
 transmission error, shaft deflection (gear centre to inner race) or bearing
@@ -49,14 +61,20 @@ Python on the description, so it can be called before any simulator exists
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
+from fractions import Fraction
 
 import numpy as np
 
 from .config import ConfigError, GearboxConfig
 from .description import ModelDescription
 
-#: most integrator steps per output sample (decimation ratio) accepted
+#: most integrator steps per output sample (down / up) accepted
 MAX_STEPS_PER_SAMPLE = 4096
+#: the model's rate is a whole multiple of this (Hz; module docstring)
+MODEL_RATE_QUANTUM = 25600.0
+#: largest up or down factor of the output resampling (the filter's size grows with it)
+MAX_RESAMPLING_FACTOR = 2**17
 #: transmission error, shaft and bearing deflection beyond this end a run (m)
 DISPLACEMENT_BOUND = 1e-3
 #: the static deflections must leave room for the vibration: a start whose
@@ -98,28 +116,71 @@ def stiffest_mode(description: ModelDescription) -> float:
     return float(np.max(np.abs(np.linalg.eigvals(state_matrix))))
 
 
-def choose_time_step(
-    config: GearboxConfig, description: ModelDescription
-) -> tuple[float, int]:
-    """Integrator step ``dt`` (s) and steps per output sample for ``config``
-    (its sample rate and accuracy target) and the model ``description``.
+@dataclass(frozen=True)
+class Sampling:
+    """The integrator's rate and the output's: ``up`` output samples per ``down`` steps."""
 
-    The reasoning is in the module docstring. Raises :class:`ConfigError` when
-    the output rate would need more than :data:`MAX_STEPS_PER_SAMPLE` steps per
-    sample.
+    model_rate: float  # Hz, 1 / the integrator's step
+    up: int
+    down: int
+
+    @property
+    def time_step(self) -> float:
+        return 1.0 / self.model_rate
+
+    @property
+    def steps_per_sample(self) -> float:
+        """Integrator steps per output sample (a whole number when ``up`` is 1)."""
+        return self.down / self.up
+
+
+def model_rate(config: GearboxConfig, description: ModelDescription) -> float:
+    """The integrator's rate (Hz) for the model ``description`` at ``config``'s
+    accuracy target (module docstring); the sample rate plays no part."""
+    needed = stiffest_mode(description) / config.numerics.radians_per_step
+    # the small tolerance keeps an exact fit (target chosen for this rate) at its multiple
+    multiple = max(1, math.ceil(needed / MODEL_RATE_QUANTUM * (1.0 - 1e-12)))
+    return multiple * MODEL_RATE_QUANTUM
+
+
+def _resampling_works(fs: Fraction, rate: Fraction) -> bool:
+    ratio = fs / rate
+    factors_ok = max(ratio.numerator, ratio.denominator) <= MAX_RESAMPLING_FACTOR
+    return factors_ok and rate <= fs * MAX_STEPS_PER_SAMPLE
+
+
+def choose_sampling(config: GearboxConfig, description: ModelDescription) -> Sampling:
+    """The model's rate and the output resampling for ``config`` and the model
+    ``description`` (module docstring).
+
+    Raises :class:`ConfigError` when the sample rate needs more than
+    :data:`MAX_STEPS_PER_SAMPLE` steps per sample, or a resampling factor above
+    :data:`MAX_RESAMPLING_FACTOR`.
     """
     fs = config.signal.sample_rate
+    rate = model_rate(config, description)
     target = config.numerics.radians_per_step
-    omega_max = stiffest_mode(description)
-    largest_step = target / omega_max
-    # the small tolerance keeps an exact fit (e.g. target chosen for this rate) at its ratio
-    steps = max(1, math.ceil(1.0 / (fs * largest_step) * (1.0 - 1e-12)))
-    if steps > MAX_STEPS_PER_SAMPLE:
-        lowest = 1.0 / (MAX_STEPS_PER_SAMPLE * largest_step)
+    exact_rate = Fraction(rate)
+    if rate > fs * MAX_STEPS_PER_SAMPLE:
+        # the lowest whole number of hertz that works on both counts
+        lowest = math.ceil(rate / MAX_STEPS_PER_SAMPLE)
+        while not _resampling_works(Fraction(lowest), exact_rate):
+            lowest += 1
         raise ConfigError(
             f"signal.sample_rate = {fs!r} is out of range for this model: allowed >= "
-            f"{math.ceil(lowest):g} Hz (its stiffest mode, {omega_max / (2 * math.pi):.0f} Hz, "
-            f"needs dt <= {largest_step:.3g} s at numerics.radians_per_step = {target:g}, and "
-            f"at most {MAX_STEPS_PER_SAMPLE} steps per sample are decimated)"
+            f"{lowest:g} Hz (its stiffest mode, "
+            f"{stiffest_mode(description) / (2 * math.pi):.0f} Hz, needs a model rate of "
+            f"{rate:g} Hz at numerics.radians_per_step = {target:g}, and at most "
+            f"{MAX_STEPS_PER_SAMPLE} steps per sample are decimated)"
         )
-    return 1.0 / (fs * steps), steps
+    ratio = Fraction(fs) / exact_rate  # exact: both are binary floats
+    if max(ratio.numerator, ratio.denominator) > MAX_RESAMPLING_FACTOR:
+        around = sorted(range(math.floor(fs) - 50, math.ceil(fs) + 51), key=lambda n: abs(n - fs))
+        nearest = [n for n in around if n > 0 and _resampling_works(Fraction(n), exact_rate)][:2]
+        raise ConfigError(
+            f"signal.sample_rate = {fs!r} is out of range for this model: allowed are rates "
+            f"whose ratio to the model rate {rate:g} Hz reduces to up/down with both at most "
+            f"{MAX_RESAMPLING_FACTOR} (this one is {ratio.numerator}/{ratio.denominator}); "
+            f"nearest: {', '.join(f'{n:g}' for n in sorted(nearest))} Hz"
+        )
+    return Sampling(rate, ratio.numerator, ratio.denominator)

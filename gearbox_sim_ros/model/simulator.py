@@ -13,14 +13,15 @@ Operating point and faults may change between chunks with
 :meth:`GearboxSimulator.update`; geometry and sampling are fixed for the life
 of a simulator.
 
-Output sampling: the model is integrated with the step its stiffest mode
-allows (:func:`.numerics.choose_time_step`: a whole number
-``steps_per_sample`` of steps per output sample, whatever the sample rate)
-and decimated by a linear-phase FIR (Kaiser window, pass band to 0.4 fs, at
-least ``FIR_STOPBAND_DB`` down from 0.6 fs, so nothing that folds into the
-pass band survives). Every channel goes through the same filter, so
-all channels share one fixed delay of ``filter_delay`` seconds, like the
-anti-alias filter of a real acquisition system.
+Output sampling: the model is integrated at its own rate, the one its
+stiffest mode allows (:func:`.numerics.choose_sampling`, the same whatever the
+sample rate), and resampled to the published rate by a linear-phase polyphase
+FIR (Kaiser window, pass band to 0.4 fs, at least ``FIR_STOPBAND_DB`` down
+from 0.6 fs, so nothing that folds into the pass band survives; for a rate
+above the model's, 0.4 and 0.6 of the model's rate). Every channel goes
+through the same filter, so all channels share one fixed delay of
+``filter_delay`` seconds, like the anti-alias filter of a real acquisition
+system.
 """
 
 from __future__ import annotations
@@ -31,6 +32,7 @@ import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -66,6 +68,10 @@ __all__ = [
 MESH_CHANNELS = ("mesh_force", "mesh_stiffness", "transmission_error")
 _CONSTANT = np.empty(0)  # the kernel's "no profile": speed and load as configured
 MESH_UNITS = ("N", "N/m", "m")
+#: the anti-alias filter's stop band (dB). At 100 dB every band of the paper's
+#: gearbox would stay within 1 % across rates (at 80, bands 100 dB down move 2 %
+#: at 32 kHz from what folds onto them), but it also uncovers what the default
+#: step does not resolve near 20 kHz (README, Numerics): that waits for issue 14
 FIR_STOPBAND_DB = 80.0
 
 
@@ -181,7 +187,9 @@ def design_decimation_filter(steps_per_sample: int) -> np.ndarray:
 
     Pass band to 0.4 of the output rate, stop band from 0.6 of it with at least
     :data:`FIR_STOPBAND_DB` attenuation (scipy's Kaiser-window design); odd
-    length so its delay is a whole number of integrator steps.
+    length so its delay is a whole number of integrator steps. For a factor
+    ``f`` it is also the prototype of a rational resampler whose larger factor
+    is ``f`` (:func:`design_resampling_filter`).
     """
     if steps_per_sample == 1:
         return np.ones(1)
@@ -206,6 +214,45 @@ def design_decimation_filter(steps_per_sample: int) -> np.ndarray:
     return h / np.sum(h * np.cos(np.pi * m * 0.0))  # unit gain at 0 Hz
 
 
+class ResamplingFilter(NamedTuple):
+    """A polyphase filter (:func:`design_resampling_filter`)."""
+
+    phases: np.ndarray  # (up, L): phase r's taps, oldest input first
+    centres: np.ndarray  # (up,) int64: index in the L nearest the filter's centre
+    delay_steps: float  # the prototype's delay, in integrator steps
+
+
+def design_resampling_filter(up: int, down: int) -> ResamplingFilter:
+    """Polyphase filter for resampling by ``up / down`` (lowest terms).
+
+    The prototype is :func:`design_decimation_filter` for ``max(up, down)`` at
+    ``up`` times the integrator's rate (pass band to 0.4 of the lower of the
+    two rates, stop band from 0.6 of it). Of the returned filter,
+    ``phases[r]`` (``up`` rows of ``L`` taps, oldest input first) weights the
+    last ``L`` integrator samples for an output that falls ``r / up`` of a step
+    after the newest, each row scaled to unit gain at 0 Hz (so a constant stays
+    exactly constant); ``centres[r]`` is the index in those ``L`` nearest the
+    filter's centre. For ``up = 1`` the one row is the decimation filter itself.
+    """
+    prototype = design_decimation_filter(max(up, down))
+    if up == 1:
+        half = (len(prototype) - 1) // 2
+        return ResamplingFilter(prototype[None, :].copy(), np.array([half]), float(half))
+    n_taps = -(-len(prototype) // up)
+    padded = np.zeros(n_taps * up)
+    padded[: len(prototype)] = prototype
+    r = np.arange(up)[:, None]
+    newest_first = padded[r + np.arange(n_taps)[None, :] * up]  # tap j weights x[n - j]
+    phases = newest_first[:, ::-1] / newest_first.sum(axis=1, keepdims=True)
+    # phase r's output lies r / up of a step after the newest input, the filter's
+    # centre (N - 1) / 2 prototype samples before it
+    centre = (len(prototype) - 1) / 2.0
+    centres = n_taps - 1 - np.rint((centre - np.arange(up)) / up).astype(np.int64)
+    return ResamplingFilter(
+        np.ascontiguousarray(phases), np.clip(centres, 0, n_taps - 1), centre / up
+    )
+
+
 @dataclass
 class SimulatorState:
     """Everything a simulator carries from one sample to the next (scipy's ``zi``/``zf``).
@@ -224,11 +271,13 @@ class SimulatorState:
     tacho_previous_angle: float
     rng: dict  # numpy bit-generator state of the measurement noise
     topology: str  # the kernel topology it belongs to
+    resampling_phase: int = 0  # where the next output falls between steps (units of 1/up)
 
     def copy(self) -> SimulatorState:
         return SimulatorState(
             self.y.copy(), self.phases.copy(), self.history.copy(), self.history_pos,
             self.sample_index, self.tacho_previous_angle, copy.deepcopy(self.rng), self.topology,
+            self.resampling_phase,
         )  # fmt: skip
 
     def save(self, path: str | Path) -> None:
@@ -238,6 +287,7 @@ class SimulatorState:
             history_pos=self.history_pos, sample_index=self.sample_index,
             tacho_previous_angle=self.tacho_previous_angle,
             rng=json.dumps(self.rng), topology=self.topology,
+            resampling_phase=self.resampling_phase,
         )  # fmt: skip
 
     @classmethod
@@ -247,6 +297,7 @@ class SimulatorState:
                 f["y"].copy(), f["phases"].copy(), f["history"].copy(), int(f["history_pos"]),
                 int(f["sample_index"]), float(f["tacho_previous_angle"]),
                 json.loads(str(f["rng"])), str(f["topology"]),
+                int(f["resampling_phase"]) if "resampling_phase" in f else 0,
             )  # fmt: skip
 
 
@@ -275,10 +326,13 @@ class GearboxSimulator:
         self._healthy_tables = [m.table(None) for m in self._stiffness_models]
         self.healthy_mean_stiffness = float(self._healthy_tables[-1].mean)
         # the step from the healthy model (faults only soften it), fixed for life
-        self._time_step, self._steps_per_sample = numerics.choose_time_step(
+        self._sampling = numerics.choose_sampling(
             config, drivetrain.describe(config)  # faults only soften the mesh
         )
-        self._fir = design_decimation_filter(self._steps_per_sample)
+        self._time_step = self._sampling.time_step
+        resampling = design_resampling_filter(self._sampling.up, self._sampling.down)
+        self._fir, self._fir_centre = resampling.phases, resampling.centres
+        self._filter_delay = resampling.delay_steps * self._time_step
         self._profile: OperatingProfile | None = None
         self._set_config(config)
         self._kernel: Kernel = kernel_for(self._description)
@@ -323,18 +377,23 @@ class GearboxSimulator:
 
     @property
     def time_step(self) -> float:
-        """Integrator step (s), chosen by :func:`.numerics.choose_time_step`."""
+        """Integrator step (s): 1 / the model's rate (:func:`.numerics.choose_sampling`)."""
         return self._time_step
 
     @property
-    def steps_per_sample(self) -> int:
-        """Integrator steps per output sample (the decimation ratio)."""
-        return self._steps_per_sample
+    def sampling(self) -> numerics.Sampling:
+        """The model's rate and the output resampling (``up`` samples per ``down`` steps)."""
+        return self._sampling
+
+    @property
+    def steps_per_sample(self) -> float:
+        """Integrator steps per output sample, ``down / up`` (whole when ``up`` is 1)."""
+        return self._sampling.steps_per_sample
 
     @property
     def filter_delay(self) -> float:
         """Delay of the anti-alias filter, the same on every channel (s)."""
-        return (len(self._fir) - 1) / 2 * self._time_step
+        return self._filter_delay
 
     @property
     def stiffness_table(self) -> StiffnessTable:
@@ -399,6 +458,7 @@ class GearboxSimulator:
             self._y.copy(), self._phases.copy(), self._history.copy(),
             int(self._history_pos[0]), self._sample_index, self._tacho_previous_angle,
             copy.deepcopy(dict(self._rng.bit_generator.state)), self._kernel.topology,
+            int(self._history_pos[1]),
         )  # fmt: skip
 
     def restore(self, state: SimulatorState) -> None:
@@ -408,7 +468,9 @@ class GearboxSimulator:
         self._y = state.y.astype(np.float64, copy=True)
         self._phases = state.phases.astype(np.float64, copy=True)
         self._history = state.history.astype(np.float64, copy=True)
-        self._history_pos = np.array([state.history_pos], dtype=np.int64)
+        self._history_pos = np.array(
+            [state.history_pos, state.resampling_phase], dtype=np.int64
+        )
         self._sample_index = int(state.sample_index)
         self._tacho_previous_angle = float(state.tacho_previous_angle)
         self._rng = np.random.default_rng()
@@ -447,9 +509,9 @@ class GearboxSimulator:
         self._phases = np.zeros(self._kernel.n_phases)
         self._y = self._static_equilibrium()
         self._static_state = self._y.copy()
-        n_taps = len(self._fir)
+        n_taps = self._fir.shape[1]
         self._history = np.zeros((2 * n_taps, self._kernel.n_raw))
-        self._history_pos = np.zeros(1, dtype=np.int64)
+        self._history_pos = np.zeros(2, dtype=np.int64)
         self._sample_index = 0
         self._tacho_previous_angle = 0.0
         self._warming_up = False
@@ -677,15 +739,16 @@ class GearboxSimulator:
         p[: k.n_phases] = 0.0
         y = start.copy()
         phases = np.zeros(k.n_phases)
-        fir = np.ones(1)
+        fir = np.ones((1, 1))
         history = np.zeros((2, k.n_raw))
-        history_pos = np.zeros(1, dtype=np.int64)
+        history_pos = np.zeros(2, dtype=np.int64)
         steps = 64
         blocks = max(1, round(SETTLING_TIME / (steps * self._time_step)))
         out = np.empty((blocks, k.n_raw))
         bad = k.module.advance(
             y, phases, p, self._table_values, self._ball_cos, self._ball_sin,
-            self._time_step, steps, blocks, fir, history, history_pos, out, np.empty((0, 1)),
+            self._time_step, steps, 1, blocks, fir, np.zeros(1, dtype=np.int64), history,
+            history_pos, out, np.empty((0, 1)),
             SETTLING_BOUND, _CONSTANT, _CONSTANT,
         )  # fmt: skip
         if bad >= 0:
@@ -851,19 +914,21 @@ class GearboxSimulator:
         k = self._kernel
         out = np.empty((n_samples, k.n_raw))
         states = np.empty((n_samples if record_states else 0, k.n_state + k.n_phases))
-        saved = (self._y.copy(), self._phases.copy(), self._history.copy(), self._history_pos[0])
+        saved = (self._y.copy(), self._phases.copy(), self._history.copy(),
+                 self._history_pos.copy())  # fmt: skip
         speed, load = self._profile_factors(self._sample_index, n_samples)
         bad = k.module.advance(
             self._y, self._phases, self._params, self._table_values,
-            self._ball_cos, self._ball_sin, self._time_step, self._steps_per_sample, n_samples,
-            self._fir, self._history, self._history_pos, out, states,
+            self._ball_cos, self._ball_sin, self._time_step, self._sampling.down,
+            self._sampling.up, n_samples, self._fir, self._fir_centre, self._history,
+            self._history_pos, out, states,
             numerics.DISPLACEMENT_BOUND, speed, load,
         )  # fmt: skip
         if bad >= 0:
             reason = self._divergence_reason(self._y)
             # back to the start of this chunk, as if it had not been asked for
             self._y, self._phases, self._history = saved[0], saved[1], saved[2]
-            self._history_pos[0] = saved[3]
+            self._history_pos[:] = saved[3]
             index = self._sample_index + bad
             where = (
                 f"in the warm-up, {self._warmup:g} s before sample 0" if self._warming_up
