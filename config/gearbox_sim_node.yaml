@@ -34,15 +34,17 @@
     load_torque_nm: 20.0       # N m, load torque on the pinion
 
     # ---- faults (live) ---------------------------------------------------
-    # Spall on the driving flank of one pinion tooth; any of length, width or
-    # depth at 0 = no spall. The paper's spall: 2.0 x 20.0 x 1.0 mm.
+    # Spall on the loaded flank of one tooth of the pinion (the paper's) or of
+    # the gear (spall_gear); any of length, width or depth at 0 = no spall.
+    # The paper's spall: 2.0 x 20.0 x 1.0 mm.
     spall_length_mm: 0.0       # mm along the involute profile, 0..20
     spall_width_mm: 0.0        # mm across the face, 0..contact width (50)
     spall_depth_mm: 0.0        # mm, 0..10
     spall_position_mm: 1.8     # the paper's L: along the profile from the root circle
-    spall_tooth: 0             # 0..pinion_teeth-1, 0 = the tooth in contact at pinion angle 0
+    spall_tooth: 0             # 0..teeth-1 of its member, 0 = the tooth in contact at angle 0
     spall_position_reference: root  # what L is measured from: root, active_start or pitch
     spall_model: slice         # slice (every compliance term over the loaded width) or section
+    spall_gear: pinion         # the spalled member: pinion or gear (the 53-tooth wheel)
     # Breathing transverse crack on shaft 1; 0 = no crack.
     crack_angle_deg: 0.0       # deg, 0..180, central angle of the crack front
     crack_initial_angle_deg: 0.0  # deg, -360..360, phase of the breathing function

@@ -99,8 +99,8 @@ class LiveParameter:
         """Allowed range in the parameter's own unit, from the config's limits.
 
         With ``config``, the range its geometry enforces (spall tooth up to the
-        pinion's teeth - 1, spall width up to the contact width). Only for
-        numeric parameters.
+        teeth - 1 of the member ``config.fault.spall.gear`` names, spall width up
+        to the contact width). Only for numeric parameters.
         """
         if self.si_limit is None:
             raise TypeError(f"{self.name} is not a number: it has no range")
@@ -159,7 +159,8 @@ _LIVE_FIELDS = {("signal", "noise_std"): "accelerometer noise (std)"}
 
 # limits a live parameter has from the (fixed) geometry, in SI units
 _GEOMETRY_BOUNDS: dict[tuple[tuple[str, ...], str], Callable[[GearboxConfig], float]] = {
-    (("fault", "spall"), "tooth"): lambda c: c.gears.pinion.teeth - 1,
+    # the teeth of the member the spall is on (spall.gear: pinion or gear)
+    (("fault", "spall"), "tooth"): lambda c: getattr(c.gears, c.fault.spall.gear).teeth - 1,
     (("fault", "spall"), "width"): lambda c: c.gears.contact_width,
     # one bearing per shaft
     (("fault", "bearing"), "bearing"): lambda c: len(c.upstream_stages) + 2,
@@ -328,8 +329,20 @@ def apply_live_values(
     their kind (for files read on behalf of a remote caller).
     """
     changes: dict[tuple[str, ...], dict[str, Any]] = {}
-    for name, value in values.items():
+    # the choices first: a number's geometric range may follow one given with it
+    # (spall_tooth's, the teeth of the spall_gear set together with it)
+    choices = {n: v for n, v in values.items() if n in LIVE_PARAMETERS
+               and not LIVE_PARAMETERS[n].numeric}  # fmt: skip
+    for name, value in choices.items():
         p = check_live_value(name, value, config, echo=echo)
+        changes.setdefault(p.section, {})[p.field] = p.to_si(value)
+    bounds = config
+    for section, fields in changes.items():
+        bounds = _replace_at(bounds, section, fields)
+    for name, value in values.items():
+        if name in choices:
+            continue
+        p = check_live_value(name, value, bounds, echo=echo)
         changes.setdefault(p.section, {})[p.field] = p.to_si(value)
     candidate = config
     for section, fields in changes.items():

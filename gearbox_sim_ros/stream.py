@@ -156,7 +156,8 @@ def fault_label_text(config: GearboxConfig) -> str:
     if spall.active:
         parts.append(
             f"spall {spall.length * 1e3:.1f}x{spall.width * 1e3:.1f}x{spall.depth * 1e3:.1f}mm"
-            f"@tooth{spall.tooth}"
+            # the pinion's spall keeps its label; one on the gear says so
+            f"@{'' if spall.gear == 'pinion' else spall.gear + '_'}tooth{spall.tooth}"
         )
     if crack.active:
         parts.append(f"crack {crack.angle_deg:g}deg")

@@ -37,6 +37,7 @@ def test_the_paper_gearbox_has_the_live_parameters_the_readme_names():
         "spall_tooth": ("fault.spall.tooth", 1.0, "", "fault"),
         "spall_position_reference": ("fault.spall.position_reference", 1.0, "", "fault"),
         "spall_model": ("fault.spall.model", 1.0, "", "fault"),
+        "spall_gear": ("fault.spall.gear", 1.0, "", "fault"),
         "crack_angle_deg": ("fault.crack.angle_deg", 1.0, "deg", "fault"),
         "crack_initial_angle_deg": ("fault.crack.initial_angle_deg", 1.0, "deg", "fault"),
         "crack_whirl_model": ("fault.crack.whirl_model", 1.0, "", "fault"),

@@ -73,7 +73,7 @@ LABEL_SCHEMA: dict[str, tuple[str, str, str]] = {
     "spall_width": ("float64", "m", "spall width across the face (0 = none)"),
     "spall_depth": ("float64", "m", "spall depth (0 = none)"),
     "spall_position": ("float64", "m", "the paper's L (fault.spall.position_reference)"),
-    "spall_tooth": ("int64", "", "spalled pinion tooth"),
+    "spall_tooth": ("int64", "", "spalled tooth (of the member fault.spall.gear names)"),
     "crack_angle": ("float64", "rad", "shaft-1 crack angle (0 = none)"),
     "crack_initial_angle": ("float64", "rad", "phase of the crack's breathing function"),
     "bearing_defect": ("string", "", "local bearing defect: none, outer, inner or ball"),

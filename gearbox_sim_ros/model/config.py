@@ -209,13 +209,17 @@ BEARING_DEFECT_KINDS = ("none", "outer", "inner", "ball")
 
 @dataclass(frozen=True)
 class SpallFault:
-    """Rectangular pocket on the driving flank of one pinion tooth.
+    """Rectangular pocket on the loaded flank of one tooth of the studied pair.
 
-    ``position`` (the paper's L) locates the spall's rootward edge; from that
-    edge the spall runs ``length`` along the profile (arc length) towards the
-    tip, ``width`` across the face, ``depth`` deep. ``tooth`` counts from the
-    tooth that enters contact at pinion angle 0. A zero length or width means
-    no spall.
+    ``gear`` is the member it sits on: ``"pinion"`` (default; the paper's
+    spall) or ``"gear"`` (the driven wheel; the test rig's spall, paper
+    section VI). ``position`` (the paper's L) locates the spall's rootward
+    edge on that member's own profile; from that edge the spall runs
+    ``length`` along the profile (arc length) towards the tip, ``width``
+    across the face, ``depth`` deep. ``tooth`` counts from the tooth that
+    enters contact at angle 0 of its member (on the gear: the tooth that
+    meets pinion tooth 0 at angle 0; it meets the pinion once per gear
+    revolution). A zero length or width means no spall.
 
     ``position_reference`` says what L is measured from (the paper never says;
     ``shared/docs/physics.md`` section 3): ``"root"`` (default) along the profile
@@ -249,13 +253,17 @@ class SpallFault:
     )  # fmt: skip
     tooth: int = _limit(
         0, 0, 399, "", integer=True,
-        doc="spalled pinion tooth, 0 = the tooth in contact at pinion angle 0",
+        doc="spalled tooth of the member spall gear names, 0 = the tooth entering contact "
+        "at angle 0",
     )  # fmt: skip
     position_reference: str = _choice(
         "root", SPALL_POSITION_REFERENCES, doc="what the spall position L is measured from"
     )
     model: str = _choice(
         "slice", SPALL_MODELS, doc="how the spall enters the compliance: slice or section"
+    )
+    gear: str = _choice(
+        "pinion", TOOTH_FAULT_GEARS, doc="the spalled member of the studied pair: pinion or gear"
     )
 
     @property
@@ -588,7 +596,10 @@ def _check_geometry_bound_fields(config: GearboxConfig) -> None:
     25 teeth), not the wider one of the field's table (0..399).
     """
     sp = config.fault.spall
-    teeth = config.gears.pinion.teeth
+    # the member first: the tooth's range is its teeth
+    _check_listed_choice("fault.spall.gear", sp.gear, TOOTH_FAULT_GEARS)
+    member = sp.gear
+    teeth = getattr(config.gears, member).teeth
     b = config.gears.contact_width
     number = (int, float)
     if (
@@ -605,11 +616,13 @@ def _check_geometry_bound_fields(config: GearboxConfig) -> None:
     ):  # fmt: skip
         raise ConfigError(
             f"fault.spall.tooth = {sp.tooth!r} is out of range: allowed 0 <= value <= "
-            f"{teeth - 1} (pinion teeth - 1)"
+            f"{teeth - 1} ({member} teeth - 1)"
         )
 
 
 _REFERENCE_NAMES = {"root": "root circle", "active_start": "start of the active profile"}
+#: how the messages name the flank a spall's position is measured along
+_PROFILE_OF = {"pinion": "profile", "gear": "gear's profile"}
 
 
 def _check_choice(path: str, value: Any, choices: tuple[str, ...]) -> None:
@@ -628,6 +641,7 @@ def _check_choices(config: GearboxConfig) -> None:
     _check_choice("fault.spall.model", sp.model, SPALL_MODELS)
     _check_choice("fault.spall.position_reference", sp.position_reference,
                   SPALL_POSITION_REFERENCES)  # fmt: skip
+    _check_choice("fault.spall.gear", sp.gear, TOOTH_FAULT_GEARS)
     for name in ("tooth_crack", "tooth_chip", "missing_tooth"):
         _check_choice(f"fault.{name}.gear", getattr(config.fault, name).gear, TOOTH_FAULT_GEARS)
 
@@ -708,11 +722,13 @@ def validate(config: GearboxConfig) -> None:
         from .geometry import GearPairGeometry
         from .stiffness import spall_position_range
 
-        low, high = spall_position_range(GearPairGeometry.from_config(g), sp.position_reference)
+        low, high = spall_position_range(
+            GearPairGeometry.from_config(g), sp.position_reference, sp.gear
+        )
         if not low <= sp.position <= high:
             raise ConfigError(
                 f"fault.spall.position = {sp.position!r} is out of range: allowed {low:g} <= "
-                f"value <= {high:.4g} m (along the profile from the "
+                f"value <= {high:.4g} m (along the {_PROFILE_OF.get(sp.gear, 'profile')} from the "
                 f"{_REFERENCE_NAMES[sp.position_reference]} to the tip circle)"
             )
     pairs = [("gears", g)] + [(f"upstream_stages[{i}]", s)

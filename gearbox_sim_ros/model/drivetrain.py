@@ -10,7 +10,8 @@ added; a rigid shaft between two gears on the same shaft), the shaft as a
 spring-damper to its inner race, a ball bearing to its housing, the housing on
 the ground. The two shafts of the studied pair carry the sensor resonators
 (``sensor1`` on its pinion's housing, ``sensor2`` on its gear's). The spall is on
-the studied pinion's tooth; the crack on the studied pinion's shaft. With no
+a tooth of the studied pair (its pinion or its gear, ``fault.spall.gear``); the
+crack on the studied pinion's shaft. With no
 upstream stage this is exactly the paper's 18-DOF model (physics.md section 6).
 
 Speeds follow the nominal kinematics from the motor speed ``operating.speed_rpm``
@@ -134,7 +135,7 @@ def describe_config(
 def describe(config: GearboxConfig, tooth_errors: ToothErrors | None = None) -> ModelDescription:
     """The description of ``config``'s gear train.
 
-    The studied pair carries ``config.fault.spall`` (on its pinion). Every
+    The studied pair carries ``config.fault.spall`` (on the member it names). Every
     pair carries its manufacturing errors: the configuration's
     (:func:`.manufacturing.gear_train_tooth_errors`: drawn within ISO 1328
     from ``config.manufacturing``, or ideal), the studied pair's replaced by

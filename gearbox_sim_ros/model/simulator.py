@@ -112,7 +112,7 @@ def configuration_text(config: GearboxConfig) -> str:
     if sp.active:
         parts.append(
             f"spall {sp.length * 1e3:g} x {sp.width * 1e3:g} x {sp.depth * 1e3:g} mm at "
-            f"{sp.position * 1e3:g} mm on tooth {sp.tooth}"
+            f"{sp.position * 1e3:g} mm on {sp.gear} tooth {sp.tooth}"
         )
     if cr.active:
         parts.append(f"crack {cr.angle_deg:g} deg (initial angle {cr.initial_angle_deg:g} deg)")
@@ -424,7 +424,7 @@ class GearboxSimulator:
             # only (a gear tooth's is not periodic in it); the mesh takes them all
             on_gear = {
                 name: getattr(config.fault, name) for name in
-                ("tooth_crack", "tooth_chip", "missing_tooth")
+                ("spall", "tooth_crack", "tooth_chip", "missing_tooth")
                 if getattr(config.fault, name).gear != "pinion"
             }  # fmt: skip
             faults = dataclasses.replace(

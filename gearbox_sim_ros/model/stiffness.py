@@ -175,6 +175,8 @@ class Pocket:
         Width across the face, ``w_s`` (m).
     model : {"section", "slice"}
         How contacts within the band feel it (see :meth:`MeshStiffness.compliances`).
+    gear : {"pinion", "gear"}
+        The member whose flank it is on; its radii are on that member's profile.
     """
 
     r_low: float
@@ -182,6 +184,7 @@ class Pocket:
     depth: float
     width: float
     model: str = "section"
+    gear: str = "pinion"
 
 
 @dataclass(frozen=True)
@@ -497,14 +500,45 @@ def fillet_compliance(
     return np.cos(a1) ** 2 / (youngs_modulus * width) * bracket
 
 
-def pinion_profile_length(geometry: GearPairGeometry, radius: float) -> float:
-    """Profile (arc) length (m) of the pinion flank from the root circle up to
-    ``radius``: the straight part below the base circle, then the involute arc
-    ``r_b phi^2 / 2`` (phi the roll angle) above it."""
+@dataclass(frozen=True)
+class _Flank:
+    """The radii of one member's modelled flank (m) and its half tooth angle (rad)."""
+
+    base: float
+    root: float
+    tip: float
+    pitch: float
+    half_angle: float
+
+
+def _flank(geometry: GearPairGeometry, which: str) -> _Flank:
     g = geometry
-    rb, rf = g.base_radius1, g.root_radius1
-    hb = rb * math.sin(g.half_tooth_angle1)
-    y_base = rb * math.cos(g.half_tooth_angle1)
+    if which == "pinion":
+        return _Flank(g.base_radius1, g.root_radius1, g.tip_radius1, g.pitch_radius1,
+                      g.half_tooth_angle1)  # fmt: skip
+    if which == "gear":
+        return _Flank(g.base_radius2, g.root_radius2, g.tip_radius2, g.pitch_radius2,
+                      g.half_tooth_angle2)  # fmt: skip
+    raise ValueError(f"gear must be 'pinion' or 'gear', got {which!r}")
+
+
+def member_contact_radius(geometry: GearPairGeometry, s: ArrayLike, which: str) -> FloatArray:
+    """Radius (m) of the contact point at ``s`` on the ``which`` member's tooth."""
+    if which == "pinion":
+        return geometry.pinion_radius(s)
+    if which == "gear":
+        return geometry.gear_radius(s)
+    raise ValueError(f"gear must be 'pinion' or 'gear', got {which!r}")
+
+
+def profile_length(geometry: GearPairGeometry, radius: float, which: str = "pinion") -> float:
+    """Profile (arc) length (m) of the ``which`` member's flank from its root
+    circle up to ``radius``: the straight part below the base circle (if the root
+    lies below it), then the involute arc ``r_b phi^2 / 2`` (phi the roll angle)."""
+    f = _flank(geometry, which)
+    rb, rf = f.base, f.root
+    hb = rb * math.sin(f.half_angle)
+    y_base = rb * math.cos(f.half_angle)
     if rf < rb:
         if radius <= rb:
             return math.sqrt(max(radius**2 - hb**2, 0.0)) - math.sqrt(rf**2 - hb**2)
@@ -514,29 +548,44 @@ def pinion_profile_length(geometry: GearPairGeometry, radius: float) -> float:
     return arc(radius) - arc(rf)
 
 
-def pinion_profile_radius(geometry: GearPairGeometry, length: float) -> float:
-    """Inverse of :func:`pinion_profile_length`: the radius ``length`` up the flank (m)."""
-    g = geometry
-    rb, rf = g.base_radius1, g.root_radius1
-    hb = rb * math.sin(g.half_tooth_angle1)
+def profile_radius(geometry: GearPairGeometry, length: float, which: str = "pinion") -> float:
+    """Inverse of :func:`profile_length`: the radius ``length`` up the flank (m)."""
+    f = _flank(geometry, which)
+    rb, rf = f.base, f.root
+    hb = rb * math.sin(f.half_angle)
     if rf < rb:
         y_root = math.sqrt(rf**2 - hb**2)
-        straight = rb * math.cos(g.half_tooth_angle1) - y_root
+        straight = rb * math.cos(f.half_angle) - y_root
         if length <= straight:
             return math.hypot(y_root + length, hb)
         return rb * math.sqrt(1.0 + 2.0 * (length - straight) / rb)
     return rb * math.sqrt((rf / rb) ** 2 + 2.0 * length / rb)
 
 
-def active_profile_start_radius(geometry: GearPairGeometry) -> float:
-    """Radius of the start of the pinion's active profile (m): where the gear's
-    tip meets it, ``hypot(r_b1, s_start)``."""
-    return float(math.hypot(geometry.base_radius1, geometry.s_start))
+def pinion_profile_length(geometry: GearPairGeometry, radius: float) -> float:
+    """:func:`profile_length` of the pinion."""
+    return profile_length(geometry, radius, "pinion")
+
+
+def pinion_profile_radius(geometry: GearPairGeometry, length: float) -> float:
+    """:func:`profile_radius` of the pinion."""
+    return profile_radius(geometry, length, "pinion")
+
+
+def active_profile_start_radius(geometry: GearPairGeometry, which: str = "pinion") -> float:
+    """Radius (m) of the start of the ``which`` member's active profile: where the
+    other member's tip meets it (the pinion's at ``s_start``, where contact starts;
+    the gear's at ``s_end``, where it ends)."""
+    g = geometry
+    if which == "pinion":
+        return float(math.hypot(g.base_radius1, g.s_start))
+    return float(member_contact_radius(g, g.s_end, which))
 
 
 def spall_edge_lengths(geometry: GearPairGeometry, spall: SpallFault) -> tuple[float, float]:
     """Profile lengths from the root circle (m) of a spall's rootward and tipward
-    edges, under its ``position_reference`` (the reading of L):
+    edges on its member's (``spall.gear``) flank, under its ``position_reference``
+    (the reading of L):
 
     - ``"root"``: ``L`` along the profile from the root circle;
     - ``"active_start"``: ``L`` along the profile from the start of the active
@@ -547,31 +596,36 @@ def spall_edge_lengths(geometry: GearPairGeometry, spall: SpallFault) -> tuple[f
     :func:`check_spall_geometry` rejects a spall that runs past the tip.
     """
     g = geometry
+    which = spall.gear
     reference = spall.position_reference
     if reference == "root":
         low = spall.position
     elif reference == "active_start":
-        low = pinion_profile_length(g, active_profile_start_radius(g)) + spall.position
+        low = profile_length(g, active_profile_start_radius(g, which), which) + spall.position
     elif reference == "pitch":
-        low = pinion_profile_length(g, g.pitch_radius1 + spall.position)
+        low = profile_length(g, _flank(g, which).pitch + spall.position, which)
     else:
         raise ValueError(f"spall.position_reference = {reference!r} is not a reading of L")
     return low, low + spall.length
 
 
-def spall_position_range(geometry: GearPairGeometry, reference: str) -> tuple[float, float]:
-    """Allowed ``position`` (m) of a spall's rootward edge under a reading of L
-    along the profile: from its reference point up to the tip circle."""
-    flank = pinion_flank_length(geometry)
+def spall_position_range(
+    geometry: GearPairGeometry, reference: str, which: str = "pinion"
+) -> tuple[float, float]:
+    """Allowed ``position`` (m) of a spall's rootward edge on the ``which``
+    member under a reading of L along the profile: from its reference point up
+    to the tip circle."""
+    flank = flank_length(geometry, which)
     if reference == "root":
         return 0.0, flank
     if reference == "active_start":
-        return 0.0, flank - pinion_profile_length(geometry, active_profile_start_radius(geometry))
+        start = profile_length(geometry, active_profile_start_radius(geometry, which), which)
+        return 0.0, flank - start
     raise ValueError(f"no profile range for the reading {reference!r}")
 
 
 def spall_pocket(geometry: GearPairGeometry, spall: SpallFault) -> Pocket | None:
-    """Radial extent of a pinion spall; ``None`` if the spall is not active.
+    """Radial extent of a spall on its member's flank; ``None`` if not active.
 
     The edges are located along the profile by :func:`spall_edge_lengths` (the
     spall's reading of L); below the base circle the modelled flank is the
@@ -584,28 +638,39 @@ def spall_pocket(geometry: GearPairGeometry, spall: SpallFault) -> Pocket | None
     g = geometry
     check_spall_geometry(g, spall)
     low, high = spall_edge_lengths(g, spall)
+    which = spall.gear
     return Pocket(
-        pinion_profile_radius(g, low), pinion_profile_radius(g, high), spall.depth, spall.width,
-        spall.model,
+        profile_radius(g, low, which), profile_radius(g, high, which), spall.depth, spall.width,
+        spall.model, which,
     )  # fmt: skip
 
 
-def pinion_tooth_thickness(geometry: GearPairGeometry, radius: float) -> float:
-    """Chordal thickness (m) of a pinion tooth at ``radius``, as the compliance
+def tooth_thickness(geometry: GearPairGeometry, radius: float, which: str = "pinion") -> float:
+    """Chordal thickness (m) of a ``which`` tooth at ``radius``, as the compliance
     integrals model it: ``2 r sin(alpha2 - inv(arccos(r_b / r)))`` on the
     involute, the straight part's ``2 r_b sin(alpha2)`` below the base circle."""
-    g = geometry
-    if radius <= g.base_radius1:
-        return 2.0 * g.base_radius1 * math.sin(g.half_tooth_angle1)
-    half_angle = g.half_tooth_angle1 - involute(math.acos(g.base_radius1 / radius))
+    f = _flank(geometry, which)
+    if radius <= f.base:
+        return 2.0 * f.base * math.sin(f.half_angle)
+    half_angle = f.half_angle - involute(math.acos(f.base / radius))
     return 2.0 * radius * math.sin(half_angle)
 
 
-def pinion_flank_length(geometry: GearPairGeometry) -> float:
-    """Profile length (m) of a pinion flank from the root to the tip circle: the
+def pinion_tooth_thickness(geometry: GearPairGeometry, radius: float) -> float:
+    """:func:`tooth_thickness` of the pinion."""
+    return tooth_thickness(geometry, radius, "pinion")
+
+
+def flank_length(geometry: GearPairGeometry, which: str = "pinion") -> float:
+    """Profile length (m) of a ``which`` flank from the root to the tip circle: the
     straight part below the base circle (if any) and the involute arc
     ``r_b phi_a^2 / 2`` above it (as :func:`spall_pocket` measures a spall)."""
-    return pinion_profile_length(geometry, geometry.tip_radius1)
+    return profile_length(geometry, _flank(geometry, which).tip, which)
+
+
+def pinion_flank_length(geometry: GearPairGeometry) -> float:
+    """:func:`flank_length` of the pinion."""
+    return flank_length(geometry, "pinion")
 
 
 _READING = {
@@ -618,9 +683,9 @@ _READING = {
 def check_spall_geometry(geometry: GearPairGeometry, spall: SpallFault) -> None:
     """Raise :class:`ConfigError` for a spall that cannot exist on the tooth.
 
-    "Impossible" is measured against the pinion tooth the compliance integrals
-    model (root circle, straight part below the base circle, involute to the
-    tip circle):
+    "Impossible" is measured against the tooth of its member (``spall.gear``)
+    as the compliance integrals model it (root circle, straight part below the
+    base circle if the root lies below it, involute to the tip circle):
 
     - **length**: from its rootward edge (its position under its reading of L)
       the spall's ``length`` along the profile must end on the flank, at or
@@ -635,9 +700,12 @@ def check_spall_geometry(geometry: GearPairGeometry, spall: SpallFault) -> None:
     if not spall.active:
         return
     g = geometry
+    which = spall.gear
     low, high = spall_edge_lengths(g, spall)
-    flank = pinion_flank_length(g)
+    flank = flank_length(g, which)
     reading = _READING[spall.position_reference]
+    if which != "pinion":
+        reading = f"{reading}, on the {which}"
     if low < -1e-12 or low > flank:
         raise ConfigError(
             f"fault.spall.position = {spall.position!r} is out of range: its rootward edge "
@@ -651,12 +719,12 @@ def check_spall_geometry(geometry: GearPairGeometry, spall: SpallFault) -> None:
             f"{room:.4g} m (from its position, {spall.position:g} m read {reading}, to the "
             "tip circle along the profile)"
         )
-    r_high = pinion_profile_radius(g, min(high, flank))
-    thickness = pinion_tooth_thickness(g, r_high)
+    r_high = profile_radius(g, min(high, flank), which)
+    thickness = tooth_thickness(g, r_high, which)
     if spall.depth >= thickness:
         raise ConfigError(
             f"fault.spall.depth = {spall.depth!r} is out of range: allowed < {thickness:.4g} m, "
-            f"the pinion tooth's thickness at the spall's tipward edge (radius "
+            f"the {which} tooth's thickness at the spall's tipward edge (radius "
             f"{r_high:.4g} m); a deeper pocket would go through the tooth"
         )
 
@@ -841,14 +909,15 @@ class MeshStiffness:
 
         Keys ``bending``, ``shear``, ``axial``, ``fillet`` of the ``which``
         (``"pinion"`` or ``"gear"``) tooth, without the contact term. ``pocket``
-        (pinion only) is a spall's section loss (see :func:`_section`); ``crack``
+        (on this member, ``pocket.gear``) is a spall's section loss (see
+        :func:`_section`); ``crack``
         a root crack on this tooth (Tian 2004; Chen & Shao 2011): the bending,
         shear and axial sections above the crack lose the cracked material, the
         fillet foundation is unchanged (as in both sources).
         """
         s = np.atleast_1d(np.asarray(s, dtype=float))
-        if pocket is not None and which != "pinion":
-            raise ValueError("a spall pocket lies on the pinion")
+        if pocket is not None and pocket.gear != which:
+            raise ValueError(f"the spall pocket lies on the {pocket.gear}, not on the {which}")
         tooth = self.pinion if which == "pinion" else self.gear
         if which not in ("pinion", "gear"):
             raise ValueError(f"gear must be 'pinion' or 'gear', got {which!r}")
@@ -900,7 +969,8 @@ class MeshStiffness:
         whichever of ``faults`` (spall, tooth crack, chip, missing tooth) sit on
         it: its compliances and where it carries load.
 
-        A spall on this (pinion) tooth: the contacts above its band bend through
+        A spall on this tooth (``faults.spall.gear`` is ``which``, its tooth
+        ``tooth``): the contacts above its band bend through
         the pocketed sections; within the band the tooth is as
         :meth:`compliances` has it for the spall's model (``"section"``: the
         pocketed sections; ``"slice"``: the whole sections over the loaded width
@@ -918,7 +988,7 @@ class MeshStiffness:
         crack = faults.tooth_crack if on(faults.tooth_crack) else None
         pocket = None
         sp = faults.spall
-        if which == "pinion" and sp.active and sp.tooth == tooth:
+        if which == sp.gear and sp.active and sp.tooth == tooth:
             pocket = spall_pocket(self.geometry, sp)
         parts = self.tooth_compliances(s, which, pocket=pocket, crack=crack)
         b = self.geometry.contact_width
@@ -946,13 +1016,13 @@ class MeshStiffness:
 
     def spall_loaded_width(self, s: ArrayLike, pocket: Pocket | None) -> FloatArray:
         """Contact width (m) left to the pair at ``s``: ``b - w_s`` where the
-        pinion contact lies within the pocket's band, ``b`` elsewhere (0 or less:
-        no contact across the face)."""
+        contact on the pocket's member lies within its band, ``b`` elsewhere (0
+        or less: no contact across the face)."""
         s = np.atleast_1d(np.asarray(s, dtype=float))
         b = self.geometry.contact_width
         if pocket is None:
             return np.full_like(s, b)
-        r = self.geometry.pinion_radius(s)
+        r = member_contact_radius(self.geometry, s, pocket.gear)
         return np.where((r >= pocket.r_low) & (r <= pocket.r_high), b - pocket.width, b)
 
     # ------------------------------------------------------------ per pair
@@ -969,14 +1039,14 @@ class MeshStiffness:
         """Every compliance (m/N) of one pair at contact positions ``s`` (m, roll length).
 
         Keys ``hertz``, ``pinion_bending``, ``pinion_shear``, ``pinion_axial``,
-        ``pinion_fillet`` and the same for ``gear``. ``pocket`` (on the pinion)
-        weakens the pinion sections it covers and narrows the contact to the
-        loaded width ``b - w_s`` where the pinion contact radius lies within it.
-        How the narrowing enters is ``pocket.model``:
+        ``pinion_fillet`` and the same for ``gear``. ``pocket`` (on the member
+        ``pocket.gear``) weakens that tooth's sections it covers and narrows the
+        contact to the loaded width ``b - w_s`` where the contact radius on that
+        member lies within it. How the narrowing enters is ``pocket.model``:
 
         - ``"section"``: only the Hertz term is over ``b - w_s``; bending, shear
           and compression see the pocketed section (area and inertia) over the
-          whole face, the fillet foundation and the gear tooth the whole face;
+          whole face, the fillet foundation and the other tooth the whole face;
         - ``"slice"``: within the band, every term of both teeth and the contact
           is over ``b - w_s`` (the face as independent slices, the unloaded ones
           carrying nothing), i.e. each scaled by ``b / (b - w_s)``. Contacts
@@ -999,20 +1069,21 @@ class MeshStiffness:
         for name in ("pinion", "gear"):
             parts = self.tooth_compliances(
                 s, name,
-                pocket=pocket if name == "pinion" else None,
+                pocket=pocket if pocket is not None and pocket.gear == name else None,
                 crack=crack if crack is not None and crack.gear == name else None,
             )  # fmt: skip
             for key, value in parts.items():
                 out[f"{name}_{key}"] = value
-        if slice_model:
+        if slice_model and pocket is not None:
             band = width < b
             # the loaded slices in the band are whole: the pocket lies in the others
+            spalled = pocket.gear
             whole = self.tooth_compliances(
-                s[band], "pinion", crack=crack if crack is not None and crack.gear == "pinion"
+                s[band], spalled, crack=crack if crack is not None and crack.gear == spalled
                 else None,
             )  # fmt: skip
             for key, value in whole.items():
-                out[f"pinion_{key}"][band] = value
+                out[f"{spalled}_{key}"][band] = value
             with np.errstate(divide="ignore"):
                 scale = np.where(width > 0.0, b / np.maximum(width, 1e-300), np.inf)
             for key in out:
@@ -1084,10 +1155,12 @@ class MeshStiffness:
         faults : FaultConfig, optional
             Its pinion tooth faults (``tooth_crack``, ``tooth_chip``,
             ``missing_tooth``) too; its ``spall`` is used when ``spall`` is
-            ``None``. A fault on a *gear* tooth cannot be a table over one pinion
-            revolution (that tooth meets each pinion tooth in turn, over 53
-            pinion revolutions here): :class:`ValueError` (the per-pair mesh
-            element takes it from :meth:`tooth_curve`).
+            ``None``. A fault on a *gear* tooth (a spall included) cannot be a
+            table over one pinion revolution (that tooth meets each pinion tooth
+            in turn, over 53 pinion revolutions here): :class:`ValueError` (the
+            per-pair mesh element takes it from :meth:`tooth_curve`; a gear
+            spall alone has its table over one gear revolution,
+            :meth:`gear_table`).
         """
         if section_loss not in ("outboard", "band"):
             raise ValueError(f"section_loss must be 'outboard' or 'band', got {section_loss!r}")
@@ -1100,6 +1173,11 @@ class MeshStiffness:
             spall = faults.spall
         pocket = None if spall is None else spall_pocket(g, spall)
         if spall is not None and pocket is not None:
+            if spall.gear != "pinion":
+                raise ValueError(
+                    "fault.spall is on the gear: a table over one pinion revolution cannot "
+                    "hold it (use MeshStiffness.gear_table)"
+                )
             if not 0 <= spall.tooth < n1:
                 raise ValueError(f"spall.tooth = {spall.tooth} not in [0, {n1})")
             r = g.pinion_radius(s)
@@ -1150,6 +1228,59 @@ class MeshStiffness:
             total[idx] += curve
             pairs[idx] += curve > 0.0
             per_tooth[i, idx] = curve
+        angle = np.arange(n, dtype=np.float64) * (2.0 * math.pi / n)
+        return StiffnessTable(angle, total, pairs, g.contact_ratio, per_tooth)
+
+    def gear_table(
+        self,
+        spall: SpallFault,
+        points_per_period: int = 200,
+        *,
+        section_loss: str = "outboard",
+    ) -> StiffnessTable:
+        """Mesh stiffness over one *gear* revolution with a spall on a gear tooth
+        (the pinion's teeth healthy), ``N2 * points_per_period`` points.
+
+        The table's ``angle`` is the gear's: gear tooth ``j`` is in contact for
+        ``theta_2`` in ``[j, j + epsilon) * 2 pi / N2`` (mod 2 pi) at ``s =
+        s_start + r_b2 (theta_2 - j 2 pi / N2)`` (the mesh element's count of the
+        driven teeth: tooth 0 meets pinion tooth 0 at angle 0). Every pinion
+        tooth is healthy, so each gear tooth's pair is one curve whichever
+        pinion tooth it meets, and the spalled tooth's dip comes once per gear
+        revolution. ``tooth_stiffness`` is ``(N2, n)``, one row per gear tooth.
+        Every other entry is bit-identical to the healthy curve.
+        ``section_loss`` as in :meth:`table`, on the gear's profile: "outboard"
+        (every contact above the pocket's rootward edge, i.e. from the gear's tip
+        down to it, which the gear meets *before* the band) or "band".
+        """
+        if section_loss not in ("outboard", "band"):
+            raise ValueError(f"section_loss must be 'outboard' or 'band', got {section_loss!r}")
+        if spall.gear != "gear":
+            raise ValueError("gear_table holds a spall on the gear; use table for the pinion's")
+        g = self.geometry
+        n2, p = g.teeth2, int(points_per_period)
+        n = n2 * p
+        s, healthy = self._healthy_curve(p)
+        curves = [healthy] * n2
+        pocket = spall_pocket(g, spall)
+        if pocket is not None:
+            if not 0 <= spall.tooth < n2:
+                raise ValueError(f"spall.tooth = {spall.tooth} not in [0, {n2})")
+            r = g.gear_radius(s)
+            hit = r >= pocket.r_low if section_loss == "outboard" else r <= pocket.r_high
+            hit &= r >= pocket.r_low
+            spalled = healthy.copy()
+            spalled[hit] = self.pair_stiffness(s[hit], pocket)
+            curves[spall.tooth] = spalled
+        total = np.zeros(n)
+        pairs = np.zeros(n, dtype=np.int_)
+        per_tooth = np.zeros((n2, n))
+        local = np.arange(s.size)
+        for j, curve in enumerate(curves):
+            idx = (j * p + local) % n
+            total[idx] += curve
+            pairs[idx] += curve > 0.0
+            per_tooth[j, idx] = curve
         angle = np.arange(n, dtype=np.float64) * (2.0 * math.pi / n)
         return StiffnessTable(angle, total, pairs, g.contact_ratio, per_tooth)
 

@@ -45,7 +45,13 @@ from .config import (
     ToothCrackFault,
 )
 from .manufacturing import ToothErrors
-from .stiffness import MeshStiffness, Pocket, pinion_profile_length, spall_pocket
+from .stiffness import (
+    MeshStiffness,
+    Pocket,
+    member_contact_radius,
+    profile_length,
+    spall_pocket,
+)
 
 #: grid points per mesh period of the engagement curves
 POINTS_PER_PERIOD = 200
@@ -190,20 +196,22 @@ def _healthy_rows(mesh: MeshStiffness, points_per_period: int) -> tuple[np.ndarr
 
 def loaded_width_fraction(mesh: MeshStiffness, pocket: Pocket, s: np.ndarray) -> np.ndarray:
     """Part of the face that carries load at each contact position on a spalled
-    driver tooth: ``(b - w_s) / b`` where the pinion contact radius is within the
-    pocket's band, 1 elsewhere. A spall as wide as the face leaves no width; the
-    element then sees its floor instead (:func:`spalled_row`)."""
+    tooth: ``(b - w_s) / b`` where the contact radius on the pocket's member
+    (``pocket.gear``) is within the pocket's band, 1 elsewhere. A spall as wide
+    as the face leaves no width; the element then sees its floor instead
+    (:func:`spalled_row`)."""
     g = mesh.geometry
     b = g.contact_width
-    r = g.pinion_radius(s)
+    r = member_contact_radius(g, s, pocket.gear)
     band = (r >= pocket.r_low) & (r <= pocket.r_high)
     return np.where(band, max(b - pocket.width, 0.0) / b, 1.0)
 
 
 def bridged_separation(mesh: MeshStiffness, pocket: Pocket, s: np.ndarray) -> np.ndarray:
-    """How far (m) the gear's flank can move into a full-width pocket at contact
-    positions ``s`` inside its band before it touches the pinion again: on the
-    pocket's floor, ``d_s``, or on the nearer of its two edges.
+    """How far (m) the partner's flank can move into a full-width pocket at
+    contact positions ``s`` inside its band before it touches the spalled tooth
+    again: on the pocket's floor, ``d_s``, or on the nearer of its two edges
+    (measured along the spalled member's profile, ``pocket.gear``).
 
     Near their contact point two convex profiles part as ``h = u^2 / (2 R)`` at
     a distance ``u`` along them, ``1 / R = 1 / rho1 + 1 / rho2`` (Johnson,
@@ -220,9 +228,11 @@ def bridged_separation(mesh: MeshStiffness, pocket: Pocket, s: np.ndarray) -> np
     """
     g = mesh.geometry
     s = np.asarray(s, dtype=float)
-    length = np.array([pinion_profile_length(g, float(r)) for r in g.pinion_radius(s)])
-    to_edge = np.minimum(length - pinion_profile_length(g, pocket.r_low),
-                         pinion_profile_length(g, pocket.r_high) - length)  # fmt: skip
+    which = pocket.gear
+    radii = np.atleast_1d(member_contact_radius(g, s, which))
+    length = np.array([profile_length(g, float(r), which) for r in radii]).reshape(s.shape)
+    to_edge = np.minimum(length - profile_length(g, pocket.r_low, which),
+                         profile_length(g, pocket.r_high, which) - length)  # fmt: skip
     to_edge = np.maximum(to_edge, 0.0)
     rho1, rho2 = s, g.line_of_action_length - s
     reduced = rho1 * rho2 / (rho1 + rho2)
@@ -231,7 +241,9 @@ def bridged_separation(mesh: MeshStiffness, pocket: Pocket, s: np.ndarray) -> np
 
 @functools.lru_cache(maxsize=32)
 def spalled_row(mesh: MeshStiffness, spall: SpallFault, points_per_period: int) -> np.ndarray:
-    """The curve row ``(3, grid)`` of the spalled driver tooth.
+    """The curve row ``(3, grid)`` of the spalled tooth: a driver row for a
+    spall on the pinion, a driven row for one on the gear (``spall.gear``; the
+    band and the section loss on that member's profile and contact radius).
 
     Compliance: :meth:`MeshStiffness.compliances` with the pocket (its section
     loss, where the stiffness model applies it: every contact above the
@@ -241,7 +253,7 @@ def spalled_row(mesh: MeshStiffness, spall: SpallFault, points_per_period: int) 
     - ``w_s < b``: the spalled width carries no load (the pocket is about 700
       times deeper than the tooth deflects), the rest of the face ``b - w_s``
       carries it: loaded width ``(b - w_s) / b``, no separation;
-    - ``w_s >= b``: no flank is left in the band. The gear's flank sinks into
+    - ``w_s >= b``: no flank is left in the band. The partner's flank sinks into
       the pocket only until it bridges it: it rests on the pocket's edges, or
       on its floor ``d_s`` behind the flank, whichever it meets first
       (:func:`bridged_separation`): that separation over the band, full width.
@@ -254,28 +266,31 @@ def spalled_row(mesh: MeshStiffness, spall: SpallFault, points_per_period: int) 
       full-width spall at re-contact).
     """
     s, healthy_driver, healthy_driven, _ = _healthy_rows(mesh, points_per_period)
-    row = healthy_driver.copy()
+    which = spall.gear
+    partner = "gear" if which == "pinion" else "pinion"
+    healthy_partner = healthy_driven if which == "pinion" else healthy_driver
+    row = (healthy_driver if which == "pinion" else healthy_driven).copy()
     pocket = spall_pocket(mesh.geometry, spall)
     if pocket is None:
         return row
     g = mesh.geometry
-    r = g.pinion_radius(s)
+    r = member_contact_radius(g, s, which)
     weakened = r >= pocket.r_low
     floor_only = pocket.width >= g.contact_width
     if np.any(weakened):
         loading = dataclasses.replace(pocket, model="section") if floor_only else pocket
-        row[0, weakened] = _tooth_compliance(mesh.compliances(s[weakened], loading), "pinion")
+        row[0, weakened] = _tooth_compliance(mesh.compliances(s[weakened], loading), which)
     band = (r >= pocket.r_low) & (r <= pocket.r_high)
     if floor_only:
         row[1, band] = bridged_separation(mesh, pocket, s[band])
     else:
         row[2] = loaded_width_fraction(mesh, pocket, s)
         if pocket.model == "slice" and np.any(band):
-            # slice: the partner (gear) tooth too works over the loaded width only; its
-            # extra compliance, in series, is carried on this row (the partner of a
-            # spalled pinion tooth is healthy, so the pair's sum is exact)
-            narrowed = _tooth_compliance(mesh.compliances(s[band], pocket), "gear")
-            row[0, band] += narrowed - healthy_driven[0, band]
+            # slice: the partner tooth too works over the loaded width only; its extra
+            # compliance, in series, is carried on this row (exact for a healthy
+            # partner; a faulty partner's own row keeps its full-width terms)
+            narrowed = _tooth_compliance(mesh.compliances(s[band], pocket), partner)
+            row[0, band] += narrowed - healthy_partner[0, band]
     row.setflags(write=False)
     return row
 
@@ -402,8 +417,10 @@ def tooth_contact(
     points_per_period: int = POINTS_PER_PERIOD,
     faults: FaultConfig | None = None,
 ) -> ToothContact:
-    """The per-tooth data of ``mesh`` with a spall on the driver (``None`` or
-    inactive: none), manufacturing errors (``None``: an ideal pair) and the
+    """The per-tooth data of ``mesh`` with a spall on a driver (pinion) or a
+    driven (gear) tooth, as ``spall.gear`` says (``None`` or inactive: none; a
+    spalled gear tooth is a driven row, met once per gear revolution, as the
+    element counts the driven teeth), manufacturing errors (``None``: an ideal pair) and the
     tooth faults of ``faults`` (root crack, chip, missing tooth, on a driver
     ("pinion") or a driven ("gear") tooth: :func:`tooth_fault_row`).
 
@@ -415,13 +432,16 @@ def tooth_contact(
     s, driver, driven, hertz = _healthy_rows(mesh, points_per_period)
     rows = [driver]
     driver_map = np.zeros((z1, 3))
-    if spall is not None and spall.active:
-        if not 0 <= spall.tooth < z1:
-            raise ValueError(f"spall.tooth = {spall.tooth} not in [0, {z1})")
-        rows.append(spalled_row(mesh, spall, points_per_period))
-        driver_map[spall.tooth, 0] = 1
     driven_map = np.zeros((z2, 3))
     driven_rows = [driven]
+    if spall is not None and spall.active:
+        on_gear = spall.gear == "gear"
+        teeth, spalled_rows, spalled_map = (z2, driven_rows, driven_map) if on_gear else (
+            z1, rows, driver_map)  # fmt: skip
+        if not 0 <= spall.tooth < teeth:
+            raise ValueError(f"spall.tooth = {spall.tooth} not in [0, {teeth}) ({spall.gear})")
+        spalled_rows.append(spalled_row(mesh, spall, points_per_period))
+        spalled_map[spall.tooth, 0] = len(spalled_rows) - 1
     tooth_faults = faults if faults is not None else FaultConfig()
     for which, tooth in _faulty_teeth(tooth_faults):
         if which == "pinion":
@@ -433,8 +453,9 @@ def tooth_contact(
         else:
             if not 0 <= tooth < z2:
                 raise ValueError(f"tooth fault on gear tooth {tooth}, not in [0, {z2})")
+            base = driven_rows[int(driven_map[tooth, 0])]
             driven_rows.append(
-                tooth_fault_row(mesh, driven, which, tooth, tooth_faults, points_per_period)
+                tooth_fault_row(mesh, base, which, tooth, tooth_faults, points_per_period)
             )
             driven_map[tooth, 0] = len(driven_rows) - 1
     errors = tooth_errors
