@@ -285,3 +285,34 @@ def test_the_gear_spall_raises_the_envelope_line_at_the_gears_shaft_rate(runs):
     assert gear["f_r2"] > 30.0 * healthy["f_r2"]  # 29.5 dB at least
     assert gear["f_r2"] > 10.0 * gear["f_r1"]
     assert pinion["f_r1"] > 100.0 * pinion["f_r2"]
+
+
+def test_the_live_parameters_move_the_spall_to_the_gear_with_its_tooth_range():
+    from gearbox_sim_ros.live_parameters import LIVE_PARAMETERS, apply_live_values
+
+    sizes = {"spall_length_mm": 2.0, "spall_width_mm": 10.0, "spall_depth_mm": 1.0}
+    # set together, the tooth's range is the gear's (52), not the pinion's (24)
+    moved = apply_live_values(PAPER, {**sizes, "spall_gear": "gear", "spall_tooth": 40})
+    assert (moved.fault.spall.gear, moved.fault.spall.tooth) == ("gear", 40)
+    assert LIVE_PARAMETERS["spall_tooth"].limit(moved).high == 52
+    with pytest.raises(ConfigError, match=r"^spall_tooth = 40 is out of range: allowed 0 <= "
+                                          r"value <= 24$"):  # fmt: skip
+        apply_live_values(PAPER, {**sizes, "spall_tooth": 40})
+    with pytest.raises(ConfigError, match=r"^spall_gear = 'wheel' is not allowed"):
+        apply_live_values(PAPER, {"spall_gear": "wheel"})
+
+
+def test_tvms_gives_the_gear_spalls_table_over_one_gear_revolution(capsys):
+    import json
+
+    from gearbox_sim_ros import cli
+
+    argv = ["tvms", "--json", "--spall-gear", "gear", "--spall-tooth", "40",
+            "--spall-length-mm", "2", "--spall-width-mm", "20", "--spall-depth-mm", "1"]  # fmt: skip
+    assert cli.main(argv) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert result["points"] == Z2 * 200 and result["over"] == "gear revolution"
+    table = MeshStiffness.from_config(PAPER).gear_table(
+        PAPER.with_spall(**{**GEAR_SPALL, "width": 20e-3}).fault.spall
+    )
+    assert result["min_stiffness"] == pytest.approx(table.min, rel=1e-12)

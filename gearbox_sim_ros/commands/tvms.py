@@ -17,14 +17,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "tvms",
         help="time-varying mesh stiffness over one pinion revolution",
         description="Potential-energy mesh stiffness of the configured pair, "
-        "healthy or with the spall given by the options.",
+        "healthy or with the spall given by the options (a spall on the gear, "
+        "--spall-gear gear: over one gear revolution).",
     )
     add_model_options(parser)
     parser.add_argument(
         "--points-per-period", type=int, default=200, help="table points per mesh period"
     )
     parser.add_argument("--json", action="store_true", help="print inputs and results as JSON")
-    parser.add_argument("--csv", metavar="FILE", help="write pinion angle (rad), stiffness (N/m)")
+    parser.add_argument("--csv", metavar="FILE", help="write pinion (or, for a gear spall, gear) angle (rad), stiffness (N/m)")
     parser.set_defaults(func=run)
 
 
@@ -38,17 +39,26 @@ def run(args: argparse.Namespace) -> int:
         )
         return 2
     geometry = GearPairGeometry.from_config(config.gears)
+    spall = config.fault.spall
+    others = any(getattr(config.fault, n).active
+                 for n in ("tooth_crack", "tooth_chip", "missing_tooth"))  # fmt: skip
+    # a spall on the gear alone: the table over one gear revolution (it meets the
+    # pinion once per gear revolution)
+    over_gear = spall.active and spall.gear == "gear" and not others
     try:  # the spall and the pinion tooth faults of the configuration
-        table = MeshStiffness.from_config(config).table(
-            None, points_per_period=args.points_per_period, faults=config.fault
-        )
+        mesh = MeshStiffness.from_config(config)
+        if over_gear:
+            table = mesh.gear_table(spall, points_per_period=args.points_per_period)
+        else:
+            table = mesh.table(None, points_per_period=args.points_per_period, faults=config.fault)
     except ValueError as error:  # a gear tooth's fault is not periodic in one revolution
         print(f"gearbox-sim tvms: error: {error}", file=sys.stderr)
         return 2
     if args.csv:
         with open(args.csv, "w", newline="") as handle:
             writer = csv.writer(handle)
-            writer.writerow(["pinion_angle_rad", "mesh_stiffness_n_per_m"])
+            writer.writerow(["gear_angle_rad" if over_gear else "pinion_angle_rad",
+                             "mesh_stiffness_n_per_m"])  # fmt: skip
             for angle, k in zip(table.angle, table.stiffness, strict=True):
                 writer.writerow([f"{angle:.9g}", f"{k:.9g}"])
     result = {
@@ -66,6 +76,7 @@ def run(args: argparse.Namespace) -> int:
         "max_stiffness": table.max,
         "min_stiffness": table.min,
         "points": len(table.angle),
+        "over": "gear revolution" if over_gear else "pinion revolution",
     }
     if args.json:
         print(json.dumps(result, indent=2))
