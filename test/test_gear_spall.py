@@ -308,7 +308,8 @@ def test_tvms_gives_the_gear_spalls_table_over_one_gear_revolution(capsys):
     from gearbox_sim_ros import cli
 
     argv = ["tvms", "--json", "--spall-gear", "gear", "--spall-tooth", "40",
-            "--spall-length-mm", "2", "--spall-width-mm", "20", "--spall-depth-mm", "1"]  # fmt: skip
+            "--spall-length-mm", "2", "--spall-width-mm", "20",
+            "--spall-depth-mm", "1"]  # fmt: skip
     assert cli.main(argv) == 0
     result = json.loads(capsys.readouterr().out)
     assert result["points"] == Z2 * 200 and result["over"] == "gear revolution"

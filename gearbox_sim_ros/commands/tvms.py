@@ -25,7 +25,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--points-per-period", type=int, default=200, help="table points per mesh period"
     )
     parser.add_argument("--json", action="store_true", help="print inputs and results as JSON")
-    parser.add_argument("--csv", metavar="FILE", help="write pinion (or, for a gear spall, gear) angle (rad), stiffness (N/m)")
+    parser.add_argument(
+        "--csv", metavar="FILE",
+        help="write pinion (for a gear spall: gear) angle (rad), stiffness (N/m)",
+    )  # fmt: skip
     parser.set_defaults(func=run)
 
 
