@@ -51,9 +51,10 @@ operating:
   load_torque: 20.0
 
 fault:                        # healthy; the experiment's faults (paper Table IV, Fig 13):
-  spall:                      # 2 x 10 x 1 mm, on the second pair's *gear* in the paper; the
-    length: 0.0               # model's spall sits on the studied pinion (shaft 2)
-    width: 0.0
-    depth: 0.0
+  spall:                      # 2 x 10 x 1 mm on the second pair's gear (53 teeth, shaft 3):
+    length: 0.0               # length 0.002, width 0.010, depth 0.001 with gear: gear (the
+    width: 0.0                # report's rig_spall_gear case; its tooth is then 0..52).
+    depth: 0.0                # Left at pinion here, the default of every spall, so that
+    gear: pinion              # sizes given alone (CLI, node) land where they do elsewhere
   crack:
     angle_deg: 0.0            # 60 deg in the experiment; here on the studied pinion's shaft (2)

@@ -227,7 +227,20 @@ PINNED_STATUSES = {
         ("crack 60°: the envelope line at the second shaft's f_r rises", "does not hold"),
         ("crack 60°: its harmonics rise (2 f_r)", "holds weakly"),
         ("crack 60°: its harmonics rise (3 f_r)", "holds weakly"),
-        ("spall 2 × 10 × 1 mm on the second pair's gear: the f_r lines rise", "not compared"),
+        # the spall on the 53-tooth gear: within 0.1 dB on every line (the realistic rig's
+        # own lines are 40 times the spall's); "holds weakly" is the rule's any rise
+        (
+            "spall 2 × 10 × 1 mm on the second pair's gear: the envelope line at the second "
+            "shaft's f_r rises",
+            "holds weakly",
+        ),
+        ("spall on the gear: its harmonics rise (2 f_r)", "holds weakly"),
+        ("spall on the gear: its harmonics rise (3 f_r)", "does not hold"),
+        (
+            "spall on the gear (not in the paper): the envelope line at the spalled gear's own "
+            "shaft rate (shaft 3) rises",
+            "holds weakly",
+        ),
     ],
 }
 

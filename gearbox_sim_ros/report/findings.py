@@ -681,9 +681,16 @@ def _rig_line_claim(text: str, healthy: CaseResult, faulty: CaseResult, metric: 
 
 def experiment(results: dict[str, CaseResult], plan: StudyPlan) -> Finding:
     """Table IV and Fig 13 on the rig itself (config/test_rig.yaml, two stages)."""
-    from ..model.geometry import characteristic_frequencies
+    from ..model.geometry import GearPairGeometry, characteristic_frequencies
+    from ..model.stiffness import spall_pocket
 
-    h, c, s = results["rig_healthy"], results["rig_crack"], results["rig_spall_pinion"]
+    h, c, s = results["rig_healthy"], results["rig_crack"], results["rig_spall_gear"]
+    ih, i_s = results["rig_ideal_healthy"].metrics, results["rig_ideal_spall_gear"].metrics
+    spalled = s.case.config()
+    pocket = spall_pocket(GearPairGeometry.from_config(spalled.gears), spalled.fault.spall)
+    pitch = GearPairGeometry.from_config(spalled.gears).pitch_radius2
+    spall_db = max(abs(20.0 * math.log10(s.metrics[k] / h.metrics[k]))
+                   for k in ("env_fr1", "env_2fr1", "env_3fr1", "env_fr2"))  # fmt: skip
     freqs = characteristic_frequencies(h.case.config())
     table = "; ".join(
         f"{name} {freqs[key]:.2f} Hz (paper {paper:g})" for name, (key, paper) in TABLE_IV.items()
@@ -697,13 +704,18 @@ def experiment(results: dict[str, CaseResult], plan: StudyPlan) -> Finding:
                         "line at 2 f_r2"),
         _rig_line_claim("crack 60°: its harmonics rise (3 f_r)", h, c, "env_3fr1",
                         "line at 3 f_r2"),
-        Claim("spall 2 × 10 × 1 mm on the second pair's gear: the f_r lines rise", "na",
-              "not run: the model's tooth faults are on the studied pinion only; a spall on "
-              "the gear (53 teeth, shaft 3) needs the gear-tooth faults of issue 10/11 "
-              "(per-pair contact on branch h/contact, gear-tooth stiffness on h/stiffness). "
-              "Stand-in, the same spall on the 25-tooth pinion of shaft 2: envelope line at "
-              f"f_r2 {h.metrics['env_fr1']:.3g} → {s.metrics['env_fr1']:.3g} m/s² "
-              f"({20.0 * math.log10(s.metrics['env_fr1'] / h.metrics['env_fr1']):+.1f} dB)."),
+        _rig_line_claim("spall 2 × 10 × 1 mm on the second pair's gear: the envelope line at "
+                        "the second shaft's f_r rises", h, s, "env_fr1",
+                        f"line at f_r2 = {h.metrics['f_r1']:.2f} Hz"),
+        _rig_line_claim("spall on the gear: its harmonics rise (2 f_r)", h, s, "env_2fr1",
+                        "line at 2 f_r2"),
+        _rig_line_claim("spall on the gear: its harmonics rise (3 f_r)", h, s, "env_3fr1",
+                        "line at 3 f_r2"),
+        # not the paper's: where the model puts a gear spall's impulses, once per turn
+        # of the spalled gear
+        _rig_line_claim("spall on the gear (not in the paper): the envelope line at the "
+                        "spalled gear's own shaft rate (shaft 3) rises", h, s, "env_fr2",
+                        f"line at f_r3 = {freqs['f_r2']:.2f} Hz"),
     ]  # fmt: skip
     return Finding(
         "experiment", "Table IV (experiment)",
@@ -716,7 +728,26 @@ def experiment(results: dict[str, CaseResult], plan: StudyPlan) -> Finding:
         "three shafts; values the paper does not give are chosen there), as a real gearbox: "
         f"the realistic default (ISO 1328 grade 6 errors, seed 0; sensor noise), {plan.duration:g} "
         "s per case, channel sensor1_x on the studied pinion's (shaft 2's) housing. The "
-        "crack is on shaft 2, the studied pinion's shaft. The paper gives no measured values, "
+        "crack is on shaft 2, the studied pinion's shaft; the spall on tooth 0 of the 53-tooth "
+        "gear on shaft 3 (`fault.spall.gear: gear`, L = 1.8 mm from its root circle: "
+        f"r = {pocket.r_low * 1e3:.2f}–{pocket.r_high * 1e3:.2f} mm, its dedendum below the "
+        f"{pitch * 1e3:.1f} mm pitch circle, met from the end of single contact on into "
+        "double contact), so it meets the pinion once per turn of shaft 3, every 1/f_r3 = "
+        f"{1.0 / freqs['f_r2']:.2f} s. On the rig without errors and noise "
+        f"({studies.RIG_LINE_SECONDS:g} s, {1.0 / studies.RIG_LINE_SECONDS:g} Hz bins) the "
+        f"spall takes the shaft-3 line from {ih['env_fr2']:.2g} to {i_s['env_fr2']:.2g} m/s² "
+        f"and the second shaft's from {ih['env_fr1']:.3g} to {i_s['env_fr1']:.3g} m/s²: its "
+        "impulses come once per gear turn, not once per turn of shaft 2, so the model puts "
+        "a gear spall's lines at f_r3 and its harmonics, not at Fig 13's shaft-2 lines (in "
+        "runs of 2 s or less the 2 f_r3 = 11.13 Hz line leaks into the reading at f_r2 = "
+        "11.79 Hz: +21 dB there on the error-free rig at 2 s, measured when this was "
+        "written). On the "
+        "realistic rig the spall's f_r3 line is "
+        f"1/{h.metrics['env_fr2'] / i_s['env_fr2']:.0f} of the healthy rig's own "
+        f"({h.metrics['env_fr2']:.2g} m/s², from the drawn errors of the gears), so it does "
+        "not stand out at the paper's 20 N m: none of the four spall lines moves by more than "
+        f"{spall_db:.2f} dB (a \"holds weakly\" there is the rule's any rise, not a line "
+        "standing out). The paper gives no measured values, "
         "only the qualitative Fig 13. The healthy rig's envelope already has a shaft-2 line "
         "(the two meshes on shaft 2 beat at its rate, and its gears' drawn errors add to it); "
         "the drawn pitch errors and runout of every gear give the shaft 1 and shaft 3 lines.",

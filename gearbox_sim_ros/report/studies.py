@@ -46,6 +46,8 @@ from ..model.stiffness import (
 
 #: the paper's spall (section III.E): sizes in m
 PAPER_SPALL = {"length": 2e-3, "width": 20e-3, "depth": 1e-3, "position": 1.8e-3}
+#: run length (s) of the error-free rig cases that read the rig's shaft lines apart
+RIG_LINE_SECONDS = 8.0
 #: crack angle of the paper's Fig 10 and of its experiment (deg)
 PAPER_CRACK_DEG = 60.0
 #: warm-up discarded before sample 0 (s): several time constants of the speed loop
@@ -88,7 +90,7 @@ class StudyCase:
     duration: float
     speed_rpm: float = 1500.0
     load_nm: float = 20.0
-    spall: tuple[tuple[str, float], ...] = ()
+    spall: tuple[tuple[str, float | str], ...] = ()
     crack_angle_deg: float = 0.0
     keep: tuple[str, ...] = ()
     ball_window: float = 0.25
@@ -129,7 +131,8 @@ class StudyCase:
 
     @property
     def spall_mm(self) -> dict[str, float]:
-        return {k: v * 1e3 for k, v in self.spall}
+        """The spall's sizes and position in mm (its text fields left out)."""
+        return {k: v * 1e3 for k, v in self.spall if not isinstance(v, str)}
 
 
 def spall_case(
@@ -163,6 +166,7 @@ METRIC_UNITS = {
     "env_2bsf": "(m/s^2)^2",
     "env_2fr1": "m/s^2",
     "env_3fr1": "m/s^2",
+    "env_fr2": "m/s^2",
     "gmf_amp": "m/s^2",
     "ser": "-",
     "stiffness_rms": "N/m",
@@ -178,8 +182,11 @@ def _line(freqs: np.ndarray, amp: np.ndarray, f: float, tol: float) -> float:
     return float(analysis.amplitude_at(freqs, amp, f, tol))
 
 
-def signal_indicators(x: np.ndarray, fs: float, f_r1: float, gmf: float) -> dict[str, float]:
-    """The indicators of the module docstring for one signal ``x`` (m/s^2) at ``fs`` (Hz)."""
+def signal_indicators(
+    x: np.ndarray, fs: float, f_r1: float, gmf: float, f_r2: float | None = None
+) -> dict[str, float]:
+    """The indicators of the module docstring for one signal ``x`` (m/s^2) at ``fs`` (Hz);
+    with ``f_r2`` (the studied gear's shaft rate, Hz) also its envelope line ``env_fr2``."""
     tol = fs / x.size  # one frequency bin
     fe, ae = analysis.envelope_spectrum(x, fs, band=None, squared=False)
     fa, aa = analysis.amplitude_spectrum(x, fs)
@@ -190,6 +197,7 @@ def signal_indicators(x: np.ndarray, fs: float, f_r1: float, gmf: float) -> dict
         "env_fr1": _line(fe, ae, f_r1, tol),
         "env_2fr1": _line(fe, ae, 2.0 * f_r1, tol),
         "env_3fr1": _line(fe, ae, 3.0 * f_r1, tol),
+        **({} if f_r2 is None else {"env_fr2": _line(fe, ae, f_r2, tol)}),
         "gmf_amp": _line(fa, aa, gmf, tol),
         "ser": float(
             analysis.sideband_energy_ratio(fa, aa, gmf, f_r1, n_sidebands=N_SIDEBANDS, tol_hz=tol)
@@ -247,7 +255,7 @@ def run_case(case: StudyCase) -> CaseResult:
     freqs = sim.characteristic_frequencies()
     fs = chunk.sample_rate
     x = chunk.accel[:, CHANNEL]
-    metrics = signal_indicators(x, fs, freqs["f_r1"], freqs["gmf"])
+    metrics = signal_indicators(x, fs, freqs["f_r1"], freqs["gmf"], freqs["f_r2"])
     metrics["rms_y"] = float(analysis.rms(chunk.accel[:, 1]))
     if "tsa" in case.keep:
         metrics.update(tsa_indicators(x, fs, chunk.pinion_angle, config.gears.pinion.teeth))
@@ -391,13 +399,21 @@ def build_cases(plan: StudyPlan) -> list[StudyCase]:
     ]
     # the paper's test rig (Table IV), a real gearbox: the realistic default, seed 0
     rig = {"speed_rpm": RIG_MOTOR_RPM, "realistic": True, "config_file": str(rig_config_file())}
-    exp_spall = {**PAPER_SPALL, "width": 10e-3}  # paper Table IV: 2 x 10 x 1 mm
+    # paper Table IV: 2 x 10 x 1 mm on the second pair's gear (53 teeth, shaft 3)
+    exp_spall = {**PAPER_SPALL, "width": 10e-3, "gear": "gear"}
     cases += [
         StudyCase("rig_healthy", d, **rig),
         StudyCase("rig_crack", d, crack_angle_deg=PAPER_CRACK_DEG, **rig),
-        # stand-in: the model's spall is on the studied pinion, the paper's on the gear
-        StudyCase("rig_spall_pinion", d, spall=tuple(sorted(exp_spall.items())), **rig),
+        StudyCase("rig_spall_gear", d, spall=tuple(sorted(exp_spall.items())), **rig),
     ]
+    # the same rig without errors and noise, long enough (0.125 Hz bins) to part the
+    # shaft-2 line (11.79 Hz) from the gear spall's 2 f_r3 (11.13 Hz)
+    ideal_rig = {**rig, "realistic": False}
+    cases += [
+        StudyCase("rig_ideal_healthy", RIG_LINE_SECONDS, **ideal_rig),
+        StudyCase("rig_ideal_spall_gear", RIG_LINE_SECONDS,
+                  spall=tuple(sorted(exp_spall.items())), **ideal_rig),
+    ]  # fmt: skip
     return cases
 
 
