@@ -317,3 +317,48 @@ def test_tvms_gives_the_gear_spalls_table_over_one_gear_revolution(capsys):
         PAPER.with_spall(**{**GEAR_SPALL, "width": 20e-3}).fault.spall
     )
     assert result["min_stiffness"] == pytest.approx(table.min, rel=1e-12)
+
+
+@pytest.mark.parametrize("model", ["slice", "section"])
+def test_tooth_curves_of_a_spalled_gear_tooth_in_series_equal_the_pair(mesh, spall, model):
+    """The per-tooth curves (the spalled gear tooth with a root crack too, the
+    pinion tooth over the width the spall leaves under the slice model, the
+    contact over that width) in series give the pair stiffness of the stiffness
+    model with the pocket on the gear."""
+    from gearbox_sim_ros.model.config import FaultConfig, ToothCrackFault
+    from gearbox_sim_ros.model.stiffness import hertz_compliance
+
+    g = mesh.geometry
+    s = np.linspace(g.s_start, g.s_end, 300)
+    on_gear = dataclasses.replace(spall, model=model)
+    crack = ToothCrackFault(gear="gear", tooth=40, depth=1e-3)
+    faults = FaultConfig(spall=on_gear, tooth_crack=crack)
+    pocket = spall_pocket(g, on_gear)
+    width = mesh.spall_loaded_width(s, pocket)
+    driven = mesh.tooth_curve(s, "gear", 40, faults)
+    driver = mesh.tooth_curve(s, "pinion", 3, faults,
+                              loaded_width=width if model == "slice" else None)  # fmt: skip
+    mat = PAPER.material
+    total = driver.compliance + driven.compliance + hertz_compliance(
+        mat.youngs_modulus, mat.poisson_ratio, width
+    )
+    np.testing.assert_allclose(1 / total, mesh.pair_stiffness(s, pocket, crack=crack), rtol=1e-12)
+    assert (width < g.contact_width).sum() > 20  # the spall was met
+    # a pinion tooth of the same number is not the spalled one
+    np.testing.assert_array_equal(
+        mesh.tooth_curve(s, "pinion", 40 % Z1, faults).compliance,
+        mesh.tooth_curve(s, "pinion", 40 % Z1).compliance,
+    )
+
+
+def test_a_crack_on_the_spalled_gear_tooth_keeps_the_spalls_terms(mesh, spall):
+    from gearbox_sim_ros.model.config import FaultConfig, ToothCrackFault
+
+    crack = ToothCrackFault(gear="gear", tooth=40, depth=1e-3)
+    faults = FaultConfig(spall=spall, tooth_crack=crack)
+    contact = tooth_contact(mesh, 20.0 / mesh.geometry.base_radius1, spall, faults=faults)
+    spalled_only = tooth_contact(mesh, 20.0 / mesh.geometry.base_radius1, spall)
+    assert contact.driven_rows.shape[0] == 3 and contact.driven_teeth[40, 0] == 2
+    row, spalled_row = contact.driven_rows[2], spalled_only.driven_rows[1]
+    np.testing.assert_array_equal(row[2], spalled_row[2])  # the spall's loaded width
+    assert np.all(row[0] > spalled_row[0])  # and the crack's extra compliance on top

@@ -166,8 +166,12 @@ def test_quick_report_runs_table_iv_on_the_rig_and_the_atlas(quick_report):
     assert re.search(r"\| crack 60°: the envelope line at the second shaft's f_r rises \| line "
                      r"at f_r2 = 11\.79 Hz: .* dB re the healthy rig.* \| does not hold \|",
                      text)  # fmt: skip
-    # the spall on the second pair's gear is not run, and says why
-    assert "on the second pair's gear: the f_r lines rise | not run: the model's tooth " in text
+    # the spall runs on the second pair's gear, judged on the second shaft's f_r line
+    assert re.search(r"\| spall 2 × 10 × 1 mm on the second pair's gear: the envelope line at "
+                     r"the second shaft's f_r rises \| line at f_r2 = 11\.79 Hz: .* dB re the "
+                     r"healthy rig", text)  # fmt: skip
+    # and the report says where the model puts it: shaft 3's lines, from the error-free rig
+    assert "the model puts a gear spall's lines at f_r3" in text
     # the atlas: healthy spread over the quick plan's 2 seeds, the paper spall and crack rows
     assert "| healthy, mean ± sd over 2 seeds |" in text
     assert "| paper spall 2×20×1 mm |" in text and "| crack 60° |" in text

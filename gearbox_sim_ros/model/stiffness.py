@@ -87,6 +87,22 @@ Hertz: ``1/k_h = 4 (1 - nu^2) / (pi E b)``, ``b`` the contact width (narrower fa
 Spall (paper eqs 30-32, section III.E) on the driving flank of one pinion tooth:
 see :func:`spall_pocket` and :meth:`MeshStiffness.table`.
 
+*On the gear* (``SpallFault.gear = "gear"``; the paper's test rig, section VI):
+the same pocket on the loaded flank of one gear tooth, every reading of L and
+every check on the gear's own profile (:func:`profile_length` of the gear: on
+the 53-tooth gear the root circle lies above the base circle, so its flank is
+involute only; its active profile starts where the pinion's tip meets it, at
+the end of contact), its compliance terms on the gear tooth's sections, the
+band by the gear's contact radius. The gear's contact runs from its tip
+(``s_start``) down to its root, so the contacts "above" the band, which bend
+through the pocket, are met before it. The paper's L = 1.8 mm from the gear's
+root puts it at r = 77.50-79.41 mm, the dedendum up to just below the pitch
+circle (79.5 mm), met at 0.91-1.62 mesh periods into the tooth's engagement
+(from the end of single contact into double contact). That tooth meets the
+pinion once per gear revolution, so it has no table over one pinion revolution
+(:meth:`MeshStiffness.gear_table` holds it over one gear revolution) and the
+per-pair mesh element takes it as a driven tooth's row.
+
 *Where it sits (the reading of L).* The paper never says what its spall
 position L = 1.8 mm measures. Under ``position_reference = "root"`` (default) L
 runs along the profile from the root circle, so the paper's 2 mm spall covers
