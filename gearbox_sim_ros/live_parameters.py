@@ -44,7 +44,14 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from .model.config import ConfigError, FaultConfig, GearboxConfig, Limit, validate
+from .model.config import (
+    TOOTH_FAULT_GEARS,
+    ConfigError,
+    FaultConfig,
+    GearboxConfig,
+    Limit,
+    validate,
+)
 
 #: kinds of live parameter; only a change of a "fault" one starts a new fault state
 KINDS = ("operating", "fault", "signal")
@@ -110,6 +117,23 @@ class LiveParameter:
         if config is not None and bound is not None:
             high = min(high, bound(config))
         return Limit(lim.low / self.scale, high / self.scale, self.unit, lim.integer)
+
+    def widest_limit(self, config: GearboxConfig) -> Limit:
+        """The range over every member a live choice can put the fault on (the
+        spall tooth: up to the larger gear's teeth - 1), for the node's
+        descriptor: ROS checks a set against it before the node sees it, and a
+        set may change the member too (``spall_gear``), or an earlier one may
+        have. The node then checks the member in effect (:meth:`limit`)."""
+        if (self.section, self.field) != (("fault", "spall"), "tooth"):
+            return self.limit(config)
+        members = [
+            config.replace(fault=dataclasses.replace(
+                config.fault, spall=dataclasses.replace(config.fault.spall, gear=member)))
+            for member in TOOTH_FAULT_GEARS
+        ]  # fmt: skip
+        limits = [self.limit(c) for c in members]
+        widest = max(limits, key=lambda lim: lim.high)
+        return Limit(min(lim.low for lim in limits), widest.high, widest.unit, widest.integer)
 
     def allowed(self, config: GearboxConfig | None = None) -> str:
         """The allowed values as the error messages say them."""

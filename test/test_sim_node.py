@@ -322,6 +322,28 @@ def test_invalid_sets_are_rejected_with_reasons(sim, observer):
     assert all(f.id == fault_id for f in observer.faults[faults_before:])
 
 
+def test_the_spall_tooth_range_follows_the_member_set_before(sim, observer):
+    """ROS checks a set against the descriptor before the node sees it: the
+    descriptor holds the widest range (the 53-tooth gear's 0..52), the node the
+    member's in effect. Tooth 40 is refused on the pinion with the pinion's
+    range; after spall_gear := gear, in a set of its own, it is taken."""
+    client = observer.client()
+    ok, reasons = client.set({"spall_tooth": 40})
+    assert not ok and "spall_tooth = 40 is out of range: allowed 0 <= value <= 24" in reasons[0]
+    ok, reasons = client.set({"spall_gear": "gear"})
+    assert ok, reasons
+    ok, reasons = client.set({"spall_tooth": 40})
+    assert ok, reasons
+    assert client.get(["spall_gear", "spall_tooth"]) == {"spall_gear": "gear", "spall_tooth": 40}
+    ok, reasons = client.set({"spall_tooth": 53})  # beyond every member: ROS's own check
+    assert not ok and "Min: 0, Max: 52, value: 53" in reasons[0]
+    # and back (a tooth beyond the pinion's is refused while the member changes back)
+    ok, _ = client.set({"spall_gear": "pinion"})
+    assert not ok
+    ok, reasons = client.set({"spall_tooth": 0, "spall_gear": "pinion"})
+    assert ok, reasons
+
+
 def _run_cli(*args: str, timeout: float = 60.0) -> subprocess.CompletedProcess:
     """The real CLI; if it has not ended within ``timeout``, SIGABRT makes Python's
     faulthandler print every thread's stack to its stderr, and the test fails with it."""

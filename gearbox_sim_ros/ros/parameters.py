@@ -158,8 +158,9 @@ def model_parameters(config: GearboxConfig) -> list[NodeParameter]:
                               f"{p.description}{allowed}; {live}")
             )  # fmt: skip
             continue
-        # geometry is fixed, so the combination limits are known ranges here
-        lim = p.limit(config)
+        # geometry is fixed, so the combination limits are known ranges here (the
+        # widest over the members a fault can be put on; the node checks the one in effect)
+        lim = p.widest_limit(config)
         value = current[p.name]
         unit_text = f" [{p.unit}]" if p.unit else ""
         params.append(
