@@ -51,6 +51,7 @@ from .elements import BallBearing, Brake, GearMesh, Motor
 from .geometry import GearPairGeometry, characteristic_frequencies
 from .manufacturing import ToothErrors
 from .profiles import OperatingProfile
+from .static_solver import damped_newton
 from .stiffness import StiffnessTable, has_tooth_fault
 
 __all__ = [
@@ -185,11 +186,11 @@ def design_decimation_filter(steps_per_sample: int) -> np.ndarray:
     """
     if steps_per_sample == 1:
         return np.ones(1)
-    # Written out with numpy and scipy.special.i0 rather than scipy.signal.firwin, whose
-    # import alone costs more than the rest of a start-up; the taps are the same bits
-    # (test_startup.py compares them with scipy.signal's). Formulas: Kaiser (1974), as in
-    # scipy.signal.kaiserord / kaiser_beta / firwin.
-    from scipy.special import i0
+    # Written out with numpy and .special's I0 rather than scipy.signal.firwin (and
+    # scipy.special.i0), whose imports cost more than the rest of a start-up; the taps are
+    # the same bits (test_startup.py compares them with scipy.signal's). Formulas: Kaiser
+    # (1974), as in scipy.signal.kaiserord / kaiser_beta / firwin.
+    from .special import bessel_i0 as i0
 
     nyquist_internal = 0.5 * steps_per_sample  # in units of the output rate
     width = 0.2 / nyquist_internal
@@ -518,11 +519,14 @@ class GearboxSimulator:
     def _static_equilibrium(self) -> np.ndarray:
         """Positions where every force balances at rest (last shaft's angle held at 0).
 
-        Solved by Powell's hybrid method, then Levenberg-Marquardt if that does
-        not converge (the bearings' clearance and the tabulated mesh stiffness
-        make the residual only piecewise smooth, and hybr stalls at some crack
-        angles); if neither does, in load steps, then a damped settling run at
-        rest from the best guess, polished by the root finder. A start whose
+        Solved by a damped Newton iteration (:mod:`.static_solver`, no scipy:
+        its import costs more than the solve), from the nominal mesh deflections
+        and from the linearised model's; if that does not converge, by Powell's
+        hybrid method, then Levenberg-Marquardt (the bearings' clearance and the
+        tabulated mesh stiffness make the residual only piecewise smooth, and
+        hybr stalls at some crack angles); if neither does, in load steps, then
+        a damped settling run at rest from the best guess, polished by the root
+        finder. A start whose
         residual force is not below :data:`STATIC_RESIDUAL` of the static mesh
         force raises :class:`StaticEquilibriumError`, and one whose static
         transmission error or deflections leave no room for vibration inside
@@ -548,6 +552,8 @@ class GearboxSimulator:
         best = guess
         linear = self._linear_static_guess(free)
         attempts = (
+            lambda: self._solve_static(guess, free, "newton"),
+            lambda: self._solve_static(linear, free, "newton"),
             lambda: self._solve_static(guess, free, "hybr"),
             lambda: self._solve_static(linear, free, "hybr"),
             lambda: self._solve_static(linear, free, "lm"),
@@ -606,8 +612,12 @@ class GearboxSimulator:
                 self._params = self._kernel.parameter_vector(
                     drivetrain.describe(stepped, self._tooth_errors)
                 )
-                y = self._solve_static(y, free, "hybr")
-                if self.static_residual(y) > STATIC_RESIDUAL * self._static_mesh_force():
+                tolerance = STATIC_RESIDUAL * self._static_mesh_force()
+                previous = y
+                y = self._solve_static(previous, free, "newton")
+                if self.static_residual(y) > tolerance:
+                    y = self._solve_static(previous, free, "hybr")
+                if self.static_residual(y) > tolerance:
                     y = self._solve_static(y, free, "lm")
         finally:
             self._params = full
@@ -618,6 +628,9 @@ class GearboxSimulator:
         return drivetrain.studied_pinion_torque(self._config) / self.geometry.base_radius1
 
     def _solve_static(self, start: np.ndarray, free: np.ndarray, method: str) -> np.ndarray:
+        """Positions at rest from ``start``, the ``free`` ones solved for by
+        ``method``: "newton" (:func:`.static_solver.damped_newton`) or one of
+        ``scipy.optimize.root``'s ("hybr", "lm")."""
         n_dof = self._description.layout.n_dof
         masses = self._description.inertias()[free]
         y = start.copy()
@@ -627,7 +640,18 @@ class GearboxSimulator:
             y[free] = x * 1e-6  # in micrometres (and microradians): well scaled
             return self._accelerations(y)[free] * masses
 
-        from scipy import optimize  # imported here: only a static start needs it
+        if method == "newton":
+            tolerance = STATIC_RESIDUAL * self._static_mesh_force()
+
+            def accepted(x: np.ndarray) -> bool:
+                y[free] = x * 1e-6
+                return self.static_residual(y) < tolerance
+
+            x, _ = damped_newton(residual, start[free] * 1e6, accepted)
+            y[free] = x * 1e-6
+            return y
+
+        from scipy import optimize  # imported here: only a start Newton missed needs it
 
         solution = optimize.root(residual, start[free] * 1e6, method=method, tol=1e-12)
         y[free] = solution.x * 1e-6

@@ -1,0 +1,133 @@
+"""Issue 14 item 3: the static start without scipy (model/static_solver.py, model/special.py).
+
+What must hold:
+- the damped Newton iteration finds roots, says so only when the caller's test
+  holds, and reports failure instead of returning a non-root as one;
+- on the realistic default gearbox the start it finds is the one the scipy root
+  finders find (the same positions to far below a micrometre, both residuals
+  below 1e-6 of the static mesh force), and a start it misses still reaches the
+  old fallbacks;
+- a default ``simulate`` never imports scipy.optimize or scipy.special;
+- the I0 written out is scipy.special.i0 bit for bit.
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from scipy import special
+
+from gearbox_sim_ros.model import GearboxConfig, GearboxSimulator
+from gearbox_sim_ros.model import simulator as simulator_module
+from gearbox_sim_ros.model.simulator import STATIC_RESIDUAL
+from gearbox_sim_ros.model.special import bessel_i0
+from gearbox_sim_ros.model.static_solver import damped_newton, forward_jacobian
+
+
+def test_forward_jacobian_of_a_linear_map_is_its_matrix():
+    matrix = np.array([[3.0, -1.0, 0.5], [2.0, 4.0, 0.0], [0.0, 1.0, -7.0]])
+    x = np.array([0.3, -2.0, 5.0])
+    jacobian = forward_jacobian(lambda v: matrix @ v, x, matrix @ x)
+    np.testing.assert_allclose(jacobian, matrix, rtol=1e-6, atol=1e-6)
+
+
+def test_newton_finds_the_root_of_a_nonlinear_system():
+    # x^3 + y = 1, y - x^2 = 0 (hardening, as a Hertzian contact): root near (0.7549, 0.5698)
+    def residual(v: np.ndarray) -> np.ndarray:
+        return np.array([v[0] ** 3 + v[1] - 1.0, v[1] - v[0] ** 2])
+
+    x, converged = damped_newton(
+        residual, np.array([5.0, -3.0]), lambda v: np.max(np.abs(residual(v))) < 1e-9
+    )
+    assert converged
+    assert np.max(np.abs(residual(x))) < 1e-12  # polished past the acceptance test
+    assert x[0] == pytest.approx(0.75487766624669276, abs=1e-12)
+
+
+def test_newton_says_it_failed_where_there_is_no_root():
+    # x^2 + 1 = 0 has no real root: the norm cannot fall below 1
+    x, converged = damped_newton(
+        lambda v: np.array([v[0] ** 2 + 1.0]), np.array([3.0]),
+        lambda v: abs(v[0] ** 2 + 1.0) < 1e-6,
+    )  # fmt: skip
+    assert not converged
+    assert abs(x[0]) < 3.0  # it still went downhill
+
+
+def test_newton_stops_on_a_non_finite_residual():
+    x, converged = damped_newton(lambda v: np.array([np.nan]), np.array([1.0]), lambda v: True)
+    assert not converged
+    assert x[0] == 1.0
+
+
+def _free(sim: GearboxSimulator) -> np.ndarray:
+    fixed = sim._fixed_rotation()
+    return np.array([i for i in range(sim.description.layout.n_dof) if i != fixed])
+
+
+@pytest.mark.parametrize(
+    "config",
+    [GearboxConfig(), GearboxConfig().with_crack(angle_deg=90.0),
+     GearboxConfig().with_operating(speed_rpm=1500.0, load_torque=500.0)],
+    ids=["default", "crack 90 deg", "500 N m"],
+)  # fmt: skip
+def test_newton_start_is_the_scipy_start(config):
+    sim = GearboxSimulator(config, warmup=0.0)
+    free = _free(sim)
+    tolerance = STATIC_RESIDUAL * sim._static_mesh_force()
+    newton = sim._solve_static(sim._linear_static_guess(free), free, "newton")
+    scipy_start = sim._solve_static(sim._linear_static_guess(free), free, "lm")
+    assert sim.static_residual(newton) < tolerance
+    assert sim.static_residual(scipy_start) < tolerance
+    # the mesh deflection is ~10 um: the same start to 1e-12 m (a picometre)
+    np.testing.assert_allclose(newton, scipy_start, rtol=0.0, atol=1e-12)
+    np.testing.assert_allclose(sim.static_state, newton, rtol=0.0, atol=1e-12)  # the run's
+
+
+def test_a_start_newton_misses_falls_back_to_the_root_finders(monkeypatch):
+    expected = GearboxSimulator(GearboxConfig(), warmup=0.0).static_state
+    calls = []
+
+    def failing(residual, x0, accepted, max_iterations=50):
+        calls.append(1)
+        return np.array(x0, dtype=np.float64), False
+
+    monkeypatch.setattr(simulator_module, "damped_newton", failing)
+    sim = GearboxSimulator(GearboxConfig(), warmup=0.0)
+    assert len(calls) == 2  # from the nominal deflections and from the linear model
+    assert sim.static_residual(sim.static_state) < STATIC_RESIDUAL * sim._static_mesh_force()
+    np.testing.assert_allclose(sim.static_state, expected, rtol=0.0, atol=1e-12)
+
+
+def test_default_simulate_imports_neither_scipy_optimize_nor_special(tmp_path):
+    out = tmp_path / "run.npz"
+    code = (
+        "import sys\nfrom gearbox_sim_ros.cli import main\n"
+        f"assert main(['simulate', '--duration', '0.05', '--out', {str(out)!r}]) == 0\n"
+        "print(' '.join(sys.modules))"
+    )
+    loaded = set(
+        subprocess.run(
+            [sys.executable, "-c", code],
+            check=True,
+            capture_output=True,
+            text=True,
+            timeout=300,
+        ).stdout.split()  # fmt: skip
+    )
+    assert out.exists()
+    assert "gearbox_sim_ros.model.static_solver" in loaded  # the start ran
+    assert "scipy.optimize" not in loaded
+    assert "scipy.special" not in loaded
+
+
+def test_bessel_i0_is_scipy_special_i0_bit_for_bit():
+    x = np.concatenate((
+        np.random.default_rng(3).uniform(-30.0, 30.0, 20000),
+        [0.0, 8.0, np.nextafter(8.0, 9.0), -8.0, 1e-300, 700.0],
+    ))  # fmt: skip
+    np.testing.assert_array_equal(bessel_i0(x), special.i0(x))
+    assert bessel_i0(np.zeros((2, 3))).shape == (2, 3)
