@@ -45,6 +45,9 @@ from rosbags.rosbag2.metadata import dump_qos_v9
 from rosbags.typesys.store import Typestore
 
 from ..stream import Publication, stream_depth
+
+# the default split of recordings, defined apart so the node reads it without the writer
+from .defaults import DEFAULT_SPLIT_DURATION, DEFAULT_SPLIT_SIZE_BYTES
 from .typestore import gearbox_typestore
 
 BAG_VERSION: Literal[8, 9] = 9
@@ -53,14 +56,6 @@ FLUSH_INTERVAL = 1.0  # s of log time after which a pending chunk is closed anyw
 # default offered QoS depth of the signal topics: what the node offers (5 s of 0.1 s chunks)
 STREAM_DEPTH = stream_depth(0.1)
 PART_PREFIX = ".part_"
-#: default split of recordings: a new file every 5 minutes or 1 GB, whichever comes first.
-#: At the node's default rate (~1.9 MB/s) 5 min is ~560 MB: a file small enough to copy,
-#: open in Foxglove or lose to a crash, and few enough files per hour (12). The same
-#: magnitudes ros2 bag users pass as --max-bag-duration / --max-bag-size (it has no
-#: default split). Splitting also bounds the writer's memory: the MCAP chunk index
-#: of a file is kept until the file is closed (see benchmarks/soak_memory.py).
-DEFAULT_SPLIT_DURATION = 300.0  # s
-DEFAULT_SPLIT_SIZE_BYTES = 1_000_000_000
 
 # a ROS namespace: absolute, tokens of letters, digits and underscores not starting
 # with a digit (rcl's rules), so a namespace never becomes a path like ../../etc

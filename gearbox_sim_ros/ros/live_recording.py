@@ -16,12 +16,14 @@ import threading
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from rclpy.serialization import serialize_message
 
-from ..recording.bag_writer import BagRecorder, RecordingError
 from .convert import to_message
+
+if TYPE_CHECKING:  # the writer (rosbags, mcap) is imported when a recording starts
+    from ..recording.bag_writer import BagRecorder
 
 
 @dataclass(frozen=True)
@@ -78,6 +80,8 @@ class LiveRecording:
         """Open the bag ``path`` (its parent is created); ``first``: the publications
         (description, fault state) the bag starts with. Returns the path, or the
         one-line reason it could not be opened (then still idle)."""
+        from ..recording.bag_writer import BagRecorder, RecordingError
+
         try:
             path.parent.mkdir(parents=True, exist_ok=True)
             recorder = BagRecorder(

@@ -28,7 +28,7 @@ from rcl_interfaces.msg import (
 
 from ..live_parameters import LIVE_PARAMETERS, apply_live_values, live_values
 from ..model.config import GearboxConfig, Limit, validate
-from ..recording.bag_writer import DEFAULT_SPLIT_DURATION, DEFAULT_SPLIT_SIZE_BYTES
+from ..recording.defaults import DEFAULT_SPLIT_DURATION, DEFAULT_SPLIT_SIZE_BYTES
 from ..stream import STREAM_HISTORY
 from .allowed_paths import DEFAULT_ALLOWED_DIRECTORIES
 

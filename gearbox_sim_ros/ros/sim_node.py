@@ -53,8 +53,6 @@ from ..model.config import ConfigError, load_config
 from ..model.profiles import parse_profile
 from ..model.simulator import DivergenceError, GearboxSimulator
 from ..pacing import PublishStats, Schedule
-from ..recording.generate import run_metadata
-from ..recording.typestore import gearbox_typestore
 from ..scenario import LIVE_PARAMETERS, Scenario, apply_live_values, load_scenario
 from ..session import SessionOptions, SimulationSession
 from ..stream import (
@@ -99,6 +97,17 @@ def _scenario_summary(scenario: Scenario) -> tuple[int, str]:
         f"{len(scenario.events)} events over {scenario.duration:g} s changing "
         f"{', '.join(sorted(names)) or 'nothing'}"
     )
+
+
+_TYPESTORE_LOCK = threading.Lock()
+
+
+def _prepare_typestore() -> None:
+    """Build the cached typestore once however many nodes start (the fleet's do at once)."""
+    from ..recording.typestore import gearbox_typestore  # rosbags: imported here too
+
+    with _TYPESTORE_LOCK:
+        gearbox_typestore()
 
 
 class GearboxSimNode(Node):
@@ -157,9 +166,6 @@ class GearboxSimNode(Node):
             float(node_values["max_lag"]),
         )
         self._stats = PublishStats(self.chunk_duration, window=stats_window)
-        # built now (~0.1 s, cached): building it when a recording starts would hold the
-        # GIL and delay the stream
-        gearbox_typestore()
 
         stream = stream_qos(self.chunk_duration, float(node_values["history_duration"]))
         self._stream_depth = stream.depth
@@ -460,6 +466,8 @@ class GearboxSimNode(Node):
         while path.exists():
             suffix += 1
             path = parent / f"gearbox_sim_{stamp}_{suffix}"
+        from ..recording.generate import run_metadata  # with the writer: when recording
+
         with self._lock:
             config = self.session.config
             first = self.session.initial_publications()
@@ -515,6 +523,11 @@ class GearboxSimNode(Node):
         """Start publishing (the simulation thread)."""
         self._thread = threading.Thread(target=self._run, name="gearbox_sim", daemon=True)
         self._thread.start()
+        # the recordings' typestore (~0.1 s of Python, cached) is built beside the stream,
+        # not before it (it would delay the first chunk) nor when a recording starts (it
+        # would hold the GIL then, for a whole chunk): here the simulation thread waits at
+        # most the interpreter's switch interval (5 ms) each time it needs the GIL
+        threading.Thread(target=_prepare_typestore, name="gearbox_typestore", daemon=True).start()
 
     def stop(self) -> None:
         """Stop the simulation thread and close a running recording."""
