@@ -4,7 +4,9 @@ What must hold:
 - a ``gearbox-sim`` subcommand imports only its own module, and a whole
   ``simulate`` run never imports ``scipy.signal`` (the most expensive import
   of a start);
-- the decimation filter written out with numpy is scipy.signal's, bit for bit.
+- the decimation filter written out with numpy is scipy.signal's, bit for bit;
+- `gearbox-sim simulate` fills the whole run while the kernel runs, with the samples
+  of `GearboxSimulator.run` bit for bit, and a failure there reaches the caller.
 """
 
 from __future__ import annotations
@@ -53,3 +55,73 @@ def test_decimation_filter_is_scipy_firwin_bit_for_bit(steps):
     n_taps, beta = signal.kaiserord(83.0, 0.2 / (0.5 * steps))
     expected = signal.firwin(n_taps | 1, 0.5 / (0.5 * steps), window=("kaiser", beta))
     np.testing.assert_array_equal(design_decimation_filter(steps), expected)
+
+
+@pytest.mark.parametrize("duration, chunk_samples", [(0.05, 51200), (0.3, 5000), (0.2, 2048)])
+def test_simulate_run_whole_is_sim_run_bit_for_bit(duration, chunk_samples):
+    """The simulate command's run (chunks copied into the whole arrays by a second
+    thread) holds exactly the samples of ``GearboxSimulator.run``, noise included."""
+    from gearbox_sim_ros.commands.simulate import RUN_FIELDS, run_whole
+    from gearbox_sim_ros.model import GearboxConfig, GearboxSimulator
+
+    config = GearboxConfig().with_spall(length=2e-3, width=20e-3, depth=1e-3)
+    ours = run_whole(GearboxSimulator(config), duration, chunk_samples=chunk_samples)
+    reference = GearboxSimulator(config).run(duration, chunk_samples=chunk_samples)
+    assert ours.n_samples == reference.n_samples == round(duration * 51200)
+    assert ours.first_sample_index == reference.first_sample_index
+    for name in RUN_FIELDS:
+        np.testing.assert_array_equal(getattr(ours, name), getattr(reference, name), name)
+
+
+def test_simulate_run_whole_raises_what_the_copy_raised():
+    """A failure in the copying thread is not lost: the run stops and raises it."""
+    import dataclasses
+
+    from gearbox_sim_ros.commands.simulate import run_whole
+    from gearbox_sim_ros.model import GearboxConfig, GearboxSimulator
+
+    sim = GearboxSimulator(GearboxConfig())
+    advance = sim.advance
+    calls = []
+
+    def misplaced(n_samples):  # the third chunk claims a place past the run's end
+        calls.append(n_samples)
+        chunk = advance(n_samples)
+        return dataclasses.replace(chunk, first_sample_index=10**9) if len(calls) == 3 else chunk
+
+    sim.advance = misplaced
+    with pytest.raises(ValueError, match="broadcast"):
+        run_whole(sim, 0.5, chunk_samples=1024)
+    assert len(calls) < 12  # it stopped soon after (the queue holds 4), not after all 25
+
+
+def test_warm_cache_leaves_the_start_compiled(tmp_path):
+    """After ``model.warm_cache`` (what scripts/setup.sh runs) a start in a new
+    process loads every kernel function it calls from the cache: no compiling in
+    the first start after installing."""
+    import json
+    import os
+
+    env = dict(os.environ)
+    env["GEARBOX_SIM_CACHE_DIR"] = str(tmp_path)
+    env["NUMBA_CACHE_DIR"] = str(tmp_path / "numba")
+    subprocess.run(
+        [sys.executable, "-m", "gearbox_sim_ros.model.warm_cache"],
+        env=env, check=True, capture_output=True, timeout=600,
+    )  # fmt: skip
+    code = (
+        "import json\n"
+        "from gearbox_sim_ros.model import GearboxConfig, GearboxSimulator\n"
+        "sim = GearboxSimulator(GearboxConfig())\n"
+        "sim.advance(100)\n"
+        "module = sim._kernel.module\n"
+        "print(json.dumps({name: [sum(f.stats.cache_hits.values()),"
+        " sum(f.stats.cache_misses.values())] for name in ('rhs', 'advance')"
+        " for f in [getattr(module, name)]}))"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code], env=env, check=True, capture_output=True, text=True,
+        timeout=600,
+    ).stdout  # fmt: skip
+    counts = json.loads(out.strip().splitlines()[-1])
+    assert counts == {name: [1, 0] for name in ("rhs", "advance")}, counts  # the jitted ones

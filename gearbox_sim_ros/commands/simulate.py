@@ -6,7 +6,9 @@ import argparse
 import dataclasses
 import json
 import os
+import queue
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -59,6 +61,62 @@ def summary(sim: GearboxSimulator, chunk: SimulationChunk, elapsed: float) -> di
     }
 
 
+#: the whole run's channels, in the order of SimulationChunk's fields
+RUN_FIELDS = (
+    "accel", "mesh_force", "mesh_stiffness", "transmission_error", "pinion_angle", "tacho",
+)  # fmt: skip
+
+
+def run_whole(
+    sim: GearboxSimulator, duration: float, chunk_samples: int = 51200
+) -> SimulationChunk:
+    """``sim.run(duration)`` (the same chunks, the same samples bit for bit), each
+    chunk copied into the whole run's arrays by a second thread while the kernel,
+    which releases the GIL, simulates the next one.
+
+    Why: the first touch of the output's memory (~100 MB for 30 s) costs a tenth
+    of the run's time on this machine, and ``sim.run`` pays it once more when it
+    joins the chunks; here it runs beside the kernel, on the other core.
+    """
+    n_total = max(1, round(duration * sim.sample_rate))
+    first = sim.advance(min(chunk_samples, n_total))
+    whole = {
+        name: np.empty((n_total, *getattr(first, name).shape[1:]), getattr(first, name).dtype)
+        for name in RUN_FIELDS
+    }
+    pending: queue.Queue[SimulationChunk | None] = queue.Queue(maxsize=4)
+    failed: list[BaseException] = []
+
+    def copy_chunks() -> None:
+        while (chunk := pending.get()) is not None:
+            if failed:
+                continue  # drain, so that the producer never blocks on a full queue
+            try:
+                at = chunk.first_sample_index - first.first_sample_index
+                for name in RUN_FIELDS:
+                    whole[name][at : at + chunk.n_samples] = getattr(chunk, name)
+            except BaseException as error:  # noqa: BLE001 - raised again in the caller
+                failed.append(error)
+
+    copier = threading.Thread(target=copy_chunks, name="simulate_copy", daemon=True)
+    copier.start()
+    try:
+        pending.put(first)
+        done = first.n_samples
+        while done < n_total and not failed:
+            chunk = sim.advance(min(chunk_samples, n_total - done))
+            pending.put(chunk)
+            done += chunk.n_samples
+    finally:
+        pending.put(None)
+        copier.join()
+    if failed:
+        raise failed[0]
+    return SimulationChunk(
+        first_sample_index=first.first_sample_index, sample_rate=first.sample_rate, **whole
+    )
+
+
 def output_path(out: str) -> Path:
     """The file ``np.savez`` really writes (it appends ``.npz``), checked before a run.
 
@@ -85,7 +143,7 @@ def run(args: argparse.Namespace) -> int:
     out = output_path(args.out) if args.out else None
     sim = GearboxSimulator(config)
     start = time.perf_counter()
-    chunk = sim.run(args.duration)
+    chunk = run_whole(sim, args.duration)
     elapsed = time.perf_counter() - start
     if out is not None:
         np.savez(
