@@ -23,6 +23,11 @@ min-max over the repeats, wall clock):
   printed too, it is part of the install);
 * a 30 s ``simulate``: whole process wall time and real-time factor.
 
+Then the three figures of issue 14 item 3 for "after" against their targets
+(cached start to the first chunk <= 0.8 s for ``simulate`` and the node, first
+start after install <= 2 s, a 30 s ``simulate`` >= 10x real time, whole
+process). ``--after-only`` measures this tree alone (half the time).
+
 Each figure is given twice: wall clock, and the CPU time (user + system) of
 the measured process, which a loaded machine inflates far less than wall
 time. Both sides get their bytecode compiled first (``compileall``), as an
@@ -158,21 +163,54 @@ def figures(values: list[float]) -> str:
     return f"{statistics.median(values):7.2f} ({min(values):.2f}-{max(values):.2f})"
 
 
+#: issue 14 item 3: (figure, key of the measurement, limit, "max" or "min")
+TARGETS = (
+    ("simulate: cached start to the first chunk", "simulate 0.1 s, cached, process (s)", 0.8),
+    ("node: cached start to the first chunk", "node cached start -> 1st chunk (s)", 0.8),
+    ("node: first start after install", "node first start -> 1st chunk (s)", 2.0),
+)
+TARGET_REAL_TIME = 10.0
+
+
+def print_targets(after: dict[str, list[float]], long: float) -> None:
+    """The three figures of issue 14 item 3 for "after", against their targets:
+    median (min-max) of the wall times, the CPU seconds beside them."""
+    print("\nissue 14 item 3, after (wall: median (min-max); CPU: median):")
+    for label, key, limit in TARGETS:
+        wall, cpu = after[key], after[key.replace("(s)", "CPU (s)")]
+        verdict = "met" if statistics.median(wall) <= limit else "NOT met"
+        print(
+            f"  {label:44s} {figures(wall)} s wall, {statistics.median(cpu):.2f} s CPU; "
+            f"target <= {limit:g} s: {verdict}"
+        )
+    key = f"simulate {long:g} s, process (s)"
+    wall = [long / t for t in after[key]]
+    cpu = [long / t for t in after[key.replace("(s)", "CPU (s)")]]
+    verdict = "met" if statistics.median(wall) >= TARGET_REAL_TIME else "NOT met"
+    print(
+        f"  {f'simulate {long:g} s, whole process':44s} {figures(wall)} x real time wall, "
+        f"{statistics.median(cpu):.1f} x per CPU second; target >= {TARGET_REAL_TIME:g} x: "
+        f"{verdict}"
+    )
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--before", default=DEFAULT_BEFORE, help="git revision of 'before'")
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--long", type=float, default=30.0, help="long simulate duration (s)")
+    parser.add_argument(
+        "--after-only", action="store_true", help="measure this tree alone (no 'before')"
+    )
     args = parser.parse_args()
     os.environ.setdefault("ROS_DOMAIN_ID", "27")
     work = Path(tempfile.mkdtemp(prefix="bench_startup_"))
     try:
-        sides = [
-            Side("before", source_tree(args.before, work / "before"), work),
-            Side("after", REPO, work),
-        ]
+        sides = [Side("after", REPO, work)]
+        if not args.after_only:
+            sides.insert(0, Side("before", source_tree(args.before, work / "before"), work))
         probe = FirstChunk()
-        results: dict[str, dict[str, list[float]]] = {s.name: {} for s in sides}
+        results: dict[str, dict[str, list[float]]] = {"before": {}, "after": {}}
 
         def add(side: Side, key: str, measure: Callable[[], tuple[float, float]]) -> None:
             wall, cpu = measure()
@@ -207,6 +245,7 @@ def main() -> int:
             print(f"repeat {i + 1}/{args.repeats} done", file=sys.stderr)
         load1 = os.getloadavg()
         keys = list(results["after"])
+        missing = "(not measured)" if args.after_only else "(no such step)"
         print(f"\nstart-up, median (min-max) of {args.repeats} runs; before = {args.before}, "
               f"after = this tree")  # fmt: skip
         print(f"{'':42s} {'before':>20s} {'after':>20s} {'after/before':>12s}")
@@ -214,16 +253,15 @@ def main() -> int:
             b = results["before"].get(key)
             a = results["after"][key]
             ratio = f"{statistics.median(a) / statistics.median(b):12.2f}" if b else ""
-            print(
-                f"{key:42s} {figures(b) if b else '(no such step)':>20s} {figures(a):>20s}{ratio}"
-            )
+            print(f"{key:42s} {figures(b) if b else missing:>20s} {figures(a):>20s}{ratio}")
         long_key = f"simulate {args.long:g} s, process (s)"
         for side in sides:
-            rtf = [args.long / t for t in results[side.name][long_key]]
+            rtf = [args.long / t for t in results[side.name][long_key]]  # per side measured
             print(
                 f"{side.name}: simulate {args.long:g} s real-time factor, whole process: "
                 f"{figures(rtf)} x"
             )
+        print_targets(results["after"], args.long)
         print(
             f"load average (1/5/15 min) at start {load0[0]:.2f}/{load0[1]:.2f}/{load0[2]:.2f},"
             f" at end {load1[0]:.2f}/{load1[1]:.2f}/{load1[2]:.2f} on {os.cpu_count()} cores"
