@@ -79,6 +79,11 @@ class Side:
         self.name = name
         self.root = root
         self.cache = work / f"cache_{name}"
+        # every process runs in the scratch directory: ``python -c`` puts its working
+        # directory first on sys.path, so run from a checkout it would import that
+        # checkout's package instead of this side's (both sides were "after" until
+        # issue 14's second session found it)
+        self.cwd = work
 
     def env(self) -> dict[str, str]:
         from gearbox_sim_ros.ros.environment import ros_environment
@@ -90,6 +95,15 @@ class Side:
         env.pop("PYTHONDONTWRITEBYTECODE", None)  # an installed package has its .pyc
         return env
 
+    def check_source(self) -> None:
+        """Fail unless this side's processes import the package from its own root."""
+        found = subprocess.run(
+            [sys.executable, "-c", "import gearbox_sim_ros; print(gearbox_sim_ros.__file__)"],
+            env=self.env(), cwd=self.cwd, check=True, capture_output=True, text=True,
+        ).stdout.strip()  # fmt: skip
+        if not Path(found).resolve().is_relative_to(self.root.resolve()):
+            raise RuntimeError(f"{self.name}: imports {found}, not its tree {self.root}")
+
     def empty_cache(self) -> None:
         shutil.rmtree(self.cache, ignore_errors=True)
         self.cache.mkdir(parents=True)
@@ -99,7 +113,7 @@ class Side:
         cpu = children_cpu()
         start = time.perf_counter()
         subprocess.run(
-            [sys.executable, "-c", code, *args], env=self.env(), check=True,
+            [sys.executable, "-c", code, *args], env=self.env(), cwd=self.cwd, check=True,
             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
         )  # fmt: skip
         return time.perf_counter() - start, children_cpu() - cpu
@@ -140,7 +154,8 @@ class FirstChunk:
         proc = subprocess.Popen(
             [sys.executable, "-c", NODE, "--ros-args", "--params-file", str(PARAMS),
              "-r", f"__ns:={namespace}"],
-            env=side.env(), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+            env=side.env(), cwd=side.cwd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+            text=True,
         )  # fmt: skip
         try:
             while not arrived:
@@ -223,6 +238,8 @@ def main() -> int:
                 [sys.executable, "-m", "compileall", "-q", str(side.root / "gearbox_sim_ros")],
                 check=True, stdout=subprocess.DEVNULL,
             )  # fmt: skip
+        for side in sides:
+            side.check_source()
         load0 = os.getloadavg()
         for i in range(args.repeats):
             for side in sides if i % 2 == 0 else sides[::-1]:
