@@ -3,10 +3,11 @@
 What must hold:
 - the damped Newton iteration finds roots, says so only when the caller's test
   holds, and reports failure instead of returning a non-root as one;
-- on the realistic default gearbox the start it finds is the one the scipy root
-  finders find (the same positions to far below a micrometre, both residuals
-  below 1e-6 of the static mesh force), and a start it misses still reaches the
-  old fallbacks;
+- alone it finds the start of the realistic default, a 90 deg crack, 500 N m,
+  the paper's ideal gearbox and 0.1 N m, the one the scipy root finders (and
+  load steps, settling) find without it (the same positions to a picometre,
+  both residuals below 1e-6 of the static mesh force), and a start it misses
+  still reaches those fallbacks;
 - a default ``simulate`` never imports scipy.optimize or scipy.special;
 - the I0 written out is scipy.special.i0 bit for bit.
 """
@@ -68,36 +69,58 @@ def _free(sim: GearboxSimulator) -> np.ndarray:
     return np.array([i for i in range(sim.description.layout.n_dof) if i != fixed])
 
 
+def _failing_newton(residual, x0, accepted, reference_jacobian=None, max_iterations=50):
+    return np.array(x0, dtype=np.float64), False
+
+
 @pytest.mark.parametrize(
     "config",
-    [GearboxConfig(), GearboxConfig().with_crack(angle_deg=90.0),
-     GearboxConfig().with_operating(speed_rpm=1500.0, load_torque=500.0)],
-    ids=["default", "crack 90 deg", "500 N m"],
-)  # fmt: skip
-def test_newton_start_is_the_scipy_start(config):
+    [
+        GearboxConfig(),
+        GearboxConfig().with_crack(angle_deg=90.0),
+        GearboxConfig().with_operating(speed_rpm=1500.0, load_torque=500.0),
+        # the two the reference Jacobian's steps are for: the linear start lies in the
+        # bearings' clearance (ideal) or a mesh's backlash (0.1 N m), J is singular there
+        GearboxConfig().paper_ideal(),
+        GearboxConfig().with_operating(speed_rpm=1500.0, load_torque=0.1),
+    ],
+    ids=["default", "crack 90 deg", "500 N m", "ideal", "0.1 N m"],
+)
+def test_newton_start_is_the_scipy_start(config, monkeypatch):
+    """Newton alone finds the start (no root finder, no load steps, no settling run),
+    and it is the one the scipy chain finds without Newton, to a picometre."""
+    methods = []
+    solve = GearboxSimulator._solve_static
+
+    def recording(self, start, free, method):
+        methods.append(method)
+        return solve(self, start, free, method)
+
+    monkeypatch.setattr(GearboxSimulator, "_solve_static", recording)
+    monkeypatch.setattr(GearboxSimulator, "_settle_at_rest", lambda *a: pytest.fail("settled"))
     sim = GearboxSimulator(config, warmup=0.0)
-    free = _free(sim)
+    assert methods == ["newton"]
+    monkeypatch.undo()
+    monkeypatch.setattr(simulator_module, "damped_newton", _failing_newton)
+    scipy_sim = GearboxSimulator(config, warmup=0.0)
     tolerance = STATIC_RESIDUAL * sim._static_mesh_force()
-    newton = sim._solve_static(sim._linear_static_guess(free), free, "newton")
-    scipy_start = sim._solve_static(sim._linear_static_guess(free), free, "lm")
-    assert sim.static_residual(newton) < tolerance
-    assert sim.static_residual(scipy_start) < tolerance
-    # the mesh deflection is ~10 um: the same start to 1e-12 m (a picometre)
-    np.testing.assert_allclose(newton, scipy_start, rtol=0.0, atol=1e-12)
-    np.testing.assert_allclose(sim.static_state, newton, rtol=0.0, atol=1e-12)  # the run's
+    assert sim.static_residual(sim.static_state) < tolerance
+    assert scipy_sim.static_residual(scipy_sim.static_state) < tolerance
+    # the deflections are ~10-100 um: the same start to 1e-12 m
+    np.testing.assert_allclose(sim.static_state, scipy_sim.static_state, rtol=0.0, atol=1e-12)
 
 
 def test_a_start_newton_misses_falls_back_to_the_root_finders(monkeypatch):
     expected = GearboxSimulator(GearboxConfig(), warmup=0.0).static_state
     calls = []
 
-    def failing(residual, x0, accepted, max_iterations=50):
+    def failing(*args, **kwargs):
         calls.append(1)
-        return np.array(x0, dtype=np.float64), False
+        return _failing_newton(*args, **kwargs)
 
     monkeypatch.setattr(simulator_module, "damped_newton", failing)
     sim = GearboxSimulator(GearboxConfig(), warmup=0.0)
-    assert len(calls) == 2  # from the nominal deflections and from the linear model
+    assert len(calls) == 2  # from the linear model and from the nominal deflections
     assert sim.static_residual(sim.static_state) < STATIC_RESIDUAL * sim._static_mesh_force()
     np.testing.assert_allclose(sim.static_state, expected, rtol=0.0, atol=1e-12)
 

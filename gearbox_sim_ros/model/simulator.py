@@ -520,8 +520,9 @@ class GearboxSimulator:
         """Positions where every force balances at rest (last shaft's angle held at 0).
 
         Solved by a damped Newton iteration (:mod:`.static_solver`, no scipy:
-        its import costs more than the solve), from the nominal mesh deflections
-        and from the linearised model's; if that does not converge, by Powell's
+        its import costs more than the solve), from the linearised model's
+        deflections and from the nominal mesh deflections; if that does not
+        converge, by Powell's
         hybrid method, then Levenberg-Marquardt (the bearings' clearance and the
         tabulated mesh stiffness make the residual only piecewise smooth, and
         hybr stalls at some crack angles); if neither does, in load steps, then
@@ -552,8 +553,10 @@ class GearboxSimulator:
         best = guess
         linear = self._linear_static_guess(free)
         attempts = (
-            lambda: self._solve_static(guess, free, "newton"),
+            # the linear model's start first: from the nominal deflections alone (no
+            # translation) Newton often stalls with a mesh or bearing out of contact
             lambda: self._solve_static(linear, free, "newton"),
+            lambda: self._solve_static(guess, free, "newton"),
             lambda: self._solve_static(guess, free, "hybr"),
             lambda: self._solve_static(linear, free, "hybr"),
             lambda: self._solve_static(linear, free, "lm"),
@@ -647,7 +650,11 @@ class GearboxSimulator:
                 y[free] = x * 1e-6
                 return self.static_residual(y) < tolerance
 
-            x, _ = damped_newton(residual, start[free] * 1e6, accepted)
+            # the linearised model's d(residual)/dx (every contact closed), for the steps
+            # where a bearing's clearance or a mesh's backlash leaves no stiffness at all
+            _, stiffness, _ = numerics.linearised_matrices(self._description, static=True)
+            reference = -stiffness[np.ix_(free, free)] * 1e-6
+            x, _ = damped_newton(residual, start[free] * 1e6, accepted, reference)
             y[free] = x * 1e-6
             return y
 

@@ -10,11 +10,15 @@ root finders as before (:meth:`.GearboxSimulator._static_equilibrium`).
 Method (Dennis & Schnabel, *Numerical Methods for Unconstrained Optimization
 and Nonlinear Equations*, 1983, ch. 5-6 and 10): Newton steps on a
 forward-difference Jacobian, each shortened by backtracking until the residual
-norm falls by the Armijo fraction; where even a short Newton step does not
-(the residual is only piecewise smooth: the bearings' clearance, the tabulated
-mesh stiffness), Levenberg-Marquardt steps with growing damping. It stops when
-the caller's acceptance test holds and a further step gains nothing, or when
-no step decreases the residual.
+norm falls by the Armijo fraction. Where the Jacobian is singular or a short
+Newton step gains nothing (the residual is only piecewise smooth: a bearing
+inside its clearance or a mesh inside its backlash has no stiffness at all),
+steps on the Jacobian plus a growing fraction of a reference Jacobian, the
+linearised model's (every contact closed): along a direction with no stiffness
+that step is the residual over the reference stiffness, so it closes the gap,
+and a Newton step continues from there; then, last, Levenberg-Marquardt steps.
+It stops when the caller's acceptance test holds and a further step gains
+nothing, or when no step decreases the residual.
 """
 
 from __future__ import annotations
@@ -31,6 +35,8 @@ ARMIJO = 1e-4
 BACKTRACKS = 30
 #: damping of the Levenberg-Marquardt steps, relative to the largest diagonal of J^T J
 MARQUARDT_DAMPING = tuple(10.0**e for e in range(-12, 7, 2))
+#: fractions of the reference Jacobian added to the Jacobian, smallest first
+REFERENCE_FRACTIONS = (1e-6, 1e-4, 1e-3, 1e-2, 1e-1, 1.0)
 
 
 def forward_jacobian(residual: Residual, x: np.ndarray, r: np.ndarray) -> np.ndarray:
@@ -50,10 +56,13 @@ def damped_newton(
     residual: Residual,
     x0: np.ndarray,
     accepted: Callable[[np.ndarray], bool],
+    reference_jacobian: np.ndarray | None = None,
     max_iterations: int = 50,
 ) -> tuple[np.ndarray, bool]:
     """A root of ``residual`` from ``x0``: ``(x, converged)``.
 
+    ``reference_jacobian``: a nonsingular Jacobian of a nearby smooth problem
+    (the linearised model's), for the steps where the Newton step fails.
     ``accepted(x)`` is the caller's test of a solution; once it holds, the
     iteration goes on while a step still lowers the residual norm (a start as
     well converged as the arithmetic allows, not just inside the tolerance),
@@ -71,6 +80,8 @@ def damped_newton(
         jacobian = forward_jacobian(residual, x, r)
         step = _newton_step(jacobian, r)
         moved = _line_search(residual, x, step, norm) if step is not None else None
+        if moved is None and reference_jacobian is not None:
+            moved = _regularised_step(residual, x, r, jacobian, reference_jacobian, norm)
         if moved is None:
             moved = _marquardt_step(residual, x, r, jacobian, norm)
         if moved is None:
@@ -105,6 +116,35 @@ def _line_search(
             if value <= (1.0 - ARMIJO * t) * norm:
                 return candidate, r, value
         t *= 0.5
+    return None
+
+
+def _regularised_step(
+    residual: Residual,
+    x: np.ndarray,
+    r: np.ndarray,
+    jacobian: np.ndarray,
+    reference: np.ndarray,
+    norm: float,
+) -> tuple[np.ndarray, np.ndarray, float] | None:
+    """The step on ``jacobian + mu reference`` with the smallest ``mu`` that, at
+    full length or halved, lowers the residual norm (None: none does)."""
+    for mu in REFERENCE_FRACTIONS:
+        try:
+            step = np.linalg.solve(jacobian + mu * reference, -r)
+        except np.linalg.LinAlgError:
+            continue
+        if not np.all(np.isfinite(step)):
+            continue
+        t = 1.0
+        for _ in range(BACKTRACKS):
+            candidate = x + t * step
+            values = residual(candidate)
+            if np.all(np.isfinite(values)):
+                value = float(np.linalg.norm(values))
+                if value < norm:
+                    return candidate, values, value
+            t *= 0.5
     return None
 
 
