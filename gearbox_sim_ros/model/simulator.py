@@ -521,13 +521,12 @@ class GearboxSimulator:
 
         Solved by a damped Newton iteration (:mod:`.static_solver`, no scipy:
         its import costs more than the solve), from the linearised model's
-        deflections and from the nominal mesh deflections; if that does not
-        converge, by Powell's
-        hybrid method, then Levenberg-Marquardt (the bearings' clearance and the
-        tabulated mesh stiffness make the residual only piecewise smooth, and
-        hybr stalls at some crack angles); if neither does, in load steps, then
-        a damped settling run at rest from the best guess, polished by the root
-        finder. A start whose
+        deflections, then from the nominal mesh deflections. If that does not
+        converge, by Powell's hybrid method, then Levenberg-Marquardt (the
+        bearings' clearance and the tabulated mesh stiffness make the residual
+        only piecewise smooth, and hybr stalls at some crack angles); if neither
+        does, in load steps, then a damped settling run at rest from the best
+        guess, polished by the root finder. A start whose
         residual force is not below :data:`STATIC_RESIDUAL` of the static mesh
         force raises :class:`StaticEquilibriumError`, and one whose static
         transmission error or deflections leave no room for vibration inside
