@@ -51,11 +51,17 @@ def test_simulate_never_imports_scipy_signal(tmp_path):
 
 
 @pytest.mark.parametrize("steps", [2, 3, 4, 5, 8, 16])
-def test_decimation_filter_is_scipy_firwin_bit_for_bit(steps):
+def test_decimation_filter_is_scipy_firwin(steps):
+    """The same design as scipy.signal.firwin (length, window, cutoff): equal to
+    the last bits (numpy's I0 rounds its exp differently from scipy's at a few
+    percent of the points; a wrong length, beta or cutoff would be off by far more)."""
     # asked 3 dB above the stop band (Kaiser's formulas land ~1 dB short)
     n_taps, beta = signal.kaiserord(FIR_STOPBAND_DB + 3.0, 0.2 / (0.5 * steps))
     expected = signal.firwin(n_taps | 1, 0.5 / (0.5 * steps), window=("kaiser", beta))
-    np.testing.assert_array_equal(design_decimation_filter(steps), expected)
+    ours = design_decimation_filter(steps)
+    assert ours.shape == expected.shape
+    last_bits = 4 * np.finfo(float).eps * expected.max()
+    np.testing.assert_allclose(ours, expected, rtol=0, atol=last_bits)
 
 
 @pytest.mark.parametrize("duration, chunk_samples", [(0.05, 51200), (0.3, 5000), (0.2, 2048)])

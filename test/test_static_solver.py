@@ -1,4 +1,4 @@
-"""Issue 14 item 3: the static start without scipy (model/static_solver.py, model/special.py).
+"""Issue 14 item 3: the static start without scipy (model/static_solver.py).
 
 What must hold:
 - the damped Newton iteration finds roots, says so only when the caller's test
@@ -9,7 +9,6 @@ What must hold:
   both residuals below 1e-6 of the static mesh force), and a start it misses
   still reaches those fallbacks;
 - a default ``simulate`` never imports scipy.optimize or scipy.special;
-- the I0 written out is scipy.special.i0 bit for bit.
 """
 
 from __future__ import annotations
@@ -19,12 +18,10 @@ import sys
 
 import numpy as np
 import pytest
-from scipy import special
 
 from gearbox_sim_ros.model import GearboxConfig, GearboxSimulator
 from gearbox_sim_ros.model import simulator as simulator_module
 from gearbox_sim_ros.model.simulator import STATIC_RESIDUAL
-from gearbox_sim_ros.model.special import bessel_i0
 from gearbox_sim_ros.model.static_solver import damped_newton, forward_jacobian
 
 
@@ -147,10 +144,3 @@ def test_default_simulate_imports_neither_scipy_optimize_nor_special(tmp_path):
     assert "scipy.special" not in loaded
 
 
-def test_bessel_i0_is_scipy_special_i0_bit_for_bit():
-    x = np.concatenate((
-        np.random.default_rng(3).uniform(-30.0, 30.0, 20000),
-        [0.0, 8.0, np.nextafter(8.0, 9.0), -8.0, 1e-300, 700.0],
-    ))  # fmt: skip
-    np.testing.assert_array_equal(bessel_i0(x), special.i0(x))
-    assert bessel_i0(np.zeros((2, 3))).shape == (2, 3)

@@ -194,11 +194,12 @@ def design_decimation_filter(steps_per_sample: int) -> np.ndarray:
     """
     if steps_per_sample == 1:
         return np.ones(1)
-    # Written out with numpy and .special's I0 rather than scipy.signal.firwin (and
-    # scipy.special.i0), whose imports cost more than the rest of a start-up; the taps are
-    # the same bits (test_startup.py compares them with scipy.signal's). Formulas: Kaiser
+    # Written out with numpy (its own I0, numpy.i0) rather than scipy.signal.firwin and
+    # scipy.special.i0, whose imports cost more than the rest of a start-up; the taps
+    # equal scipy.signal's to the last bit or two (numpy's I0 rounds its exp differently
+    # at a few percent of the points; test_startup.py compares them). Formulas: Kaiser
     # (1974), as in scipy.signal.kaiserord / kaiser_beta / firwin.
-    from .special import bessel_i0 as i0
+    i0 = np.i0
 
     nyquist_internal = 0.5 * steps_per_sample  # in units of the output rate
     width = 0.2 / nyquist_internal
