@@ -50,7 +50,9 @@ def test_descriptors_have_ranges_and_read_only_flags():
     d = params["spall_width_mm"].descriptor()
     assert d.floating_point_range[0].step == 0.0
     assert d.floating_point_range[0].to_value == 50.0  # the contact width
-    assert params["spall_tooth"].descriptor().integer_range[0].to_value == 24
+    # the widest over the members the spall can be on (the 53-tooth gear); the node
+    # checks the member in effect (test_sim_node.py)
+    assert params["spall_tooth"].descriptor().integer_range[0].to_value == 52
     assert all(p.descriptor().description for p in params.values())
 
 
