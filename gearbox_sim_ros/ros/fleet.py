@@ -23,6 +23,7 @@ to stderr and, with ``--summary FILE``, a JSON file (the fleet benchmark reads i
 from __future__ import annotations
 
 import argparse
+import gc
 import json
 import os
 import signal
@@ -180,6 +181,12 @@ def main(argv: list[str] | None = None) -> int:
             node.destroy_node()
         rclpy.try_shutdown()
         return 2
+    # Everything made so far (numba's registries, rclpy, the nodes: ~130 000 objects)
+    # lives until exit. Left to the cyclic collector, a full collection walks all of it
+    # (~30 ms alone, more with N nodes) while every gearbox thread waits for the GIL:
+    # the rare 100-175 ms stalls that made chunks late (benchmarks/fleet.py, README).
+    gc.collect()
+    gc.freeze()
     print(f"gearbox_fleet: {len(nodes)} gearboxes running: {', '.join(names[: len(nodes)])}",
           file=sys.stderr, flush=True)  # fmt: skip
     try:
