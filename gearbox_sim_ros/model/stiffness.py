@@ -1235,17 +1235,7 @@ class MeshStiffness:
                         missing=on_tooth.get("missing_tooth"),
                     )  # fmt: skip
                 curves[item.tooth] = curve
-        total = np.zeros(n)
-        pairs = np.zeros(n, dtype=np.int_)
-        per_tooth = np.zeros((n1, n))
-        local = np.arange(s.size)
-        for i, curve in enumerate(curves):
-            idx = (i * p + local) % n
-            total[idx] += curve
-            pairs[idx] += curve > 0.0
-            per_tooth[i, idx] = curve
-        angle = np.arange(n, dtype=np.float64) * (2.0 * math.pi / n)
-        return StiffnessTable(angle, total, pairs, g.contact_ratio, per_tooth)
+        return _table_of_teeth(curves, p, n, g.contact_ratio)
 
     def gear_table(
         self,
@@ -1288,17 +1278,7 @@ class MeshStiffness:
             spalled = healthy.copy()
             spalled[hit] = self.pair_stiffness(s[hit], pocket)
             curves[spall.tooth] = spalled
-        total = np.zeros(n)
-        pairs = np.zeros(n, dtype=np.int_)
-        per_tooth = np.zeros((n2, n))
-        local = np.arange(s.size)
-        for j, curve in enumerate(curves):
-            idx = (j * p + local) % n
-            total[idx] += curve
-            pairs[idx] += curve > 0.0
-            per_tooth[j, idx] = curve
-        angle = np.arange(n, dtype=np.float64) * (2.0 * math.pi / n)
-        return StiffnessTable(angle, total, pairs, g.contact_ratio, per_tooth)
+        return _table_of_teeth(curves, p, n, g.contact_ratio)
 
 
 def fillet_half_angles(gears: GearPairConfig) -> tuple[float, float] | None:
@@ -1348,3 +1328,21 @@ def mesh_stiffness_table(
     if spall is None:
         return mesh.table(None, points_per_period, faults=config.fault)
     return mesh.table(spall, points_per_period)
+
+
+def _table_of_teeth(
+    curves: list[np.ndarray], period: int, n: int, contact_ratio: float
+) -> StiffnessTable:
+    """The table over ``n`` points of one revolution from each tooth's engagement curve,
+    tooth ``i``'s starting ``i * period`` points in (wrapped): the mesh stiffness is
+    their sum, the pairs in contact their count."""
+    total = np.zeros(n)
+    pairs = np.zeros(n, dtype=np.int_)
+    per_tooth = np.zeros((len(curves), n))
+    for i, curve in enumerate(curves):
+        idx = (i * period + np.arange(curve.size)) % n
+        total[idx] += curve
+        pairs[idx] += curve > 0.0
+        per_tooth[i, idx] = curve
+    angle = np.arange(n, dtype=np.float64) * (2.0 * math.pi / n)
+    return StiffnessTable(angle, total, pairs, contact_ratio, per_tooth)
