@@ -1139,6 +1139,19 @@ class MeshStiffness:
             self._curves[points_per_period] = (s, k)
         return self._curves[points_per_period]
 
+    def _spalled_curve(
+        self, healthy: FloatArray, s: FloatArray, radius: FloatArray, pocket: Pocket,
+        section_loss: str,
+    ) -> FloatArray:  # fmt: skip
+        """The spalled tooth's engagement curve: ``healthy`` where the contact (at
+        ``radius`` on the spalled member) is below the pocket, or, for ``"band"``,
+        also above it; the spalled pair's stiffness elsewhere."""
+        hit = radius >= pocket.r_low if section_loss == "outboard" else radius <= pocket.r_high
+        hit &= radius >= pocket.r_low
+        spalled = healthy.copy()
+        spalled[hit] = self.pair_stiffness(s[hit], pocket)
+        return spalled
+
     def table(
         self,
         spall: SpallFault | None = None,
@@ -1196,12 +1209,9 @@ class MeshStiffness:
                 )
             if not 0 <= spall.tooth < n1:
                 raise ValueError(f"spall.tooth = {spall.tooth} not in [0, {n1})")
-            r = g.pinion_radius(s)
-            hit = r >= pocket.r_low if section_loss == "outboard" else r <= pocket.r_high
-            hit &= r >= pocket.r_low
-            spalled = healthy.copy()
-            spalled[hit] = self.pair_stiffness(s[hit], pocket)
-            curves[spall.tooth] = spalled
+            curves[spall.tooth] = self._spalled_curve(
+                healthy, s, g.pinion_radius(s), pocket, section_loss
+            )
         if faults is not None:
             for name in ("tooth_crack", "tooth_chip", "missing_tooth"):
                 item = getattr(faults, name)
@@ -1272,12 +1282,9 @@ class MeshStiffness:
         if pocket is not None:
             if not 0 <= spall.tooth < n2:
                 raise ValueError(f"spall.tooth = {spall.tooth} not in [0, {n2})")
-            r = g.gear_radius(s)
-            hit = r >= pocket.r_low if section_loss == "outboard" else r <= pocket.r_high
-            hit &= r >= pocket.r_low
-            spalled = healthy.copy()
-            spalled[hit] = self.pair_stiffness(s[hit], pocket)
-            curves[spall.tooth] = spalled
+            curves[spall.tooth] = self._spalled_curve(
+                healthy, s, g.gear_radius(s), pocket, section_loss
+            )
         return _table_of_teeth(curves, p, n, g.contact_ratio)
 
 
