@@ -134,10 +134,11 @@ class Sampling:
         return self.down / self.up
 
 
-def model_rate(config: GearboxConfig, description: ModelDescription) -> float:
-    """The integrator's rate (Hz) for the model ``description`` at ``config``'s
-    accuracy target (module docstring); the sample rate plays no part."""
-    needed = stiffest_mode(description) / config.numerics.radians_per_step
+def model_rate(omega_max: float, radians_per_step: float) -> float:
+    """The integrator's rate (Hz) for a model whose stiffest mode is ``omega_max``
+    (rad/s) at the accuracy target ``radians_per_step`` (module docstring); the
+    sample rate plays no part."""
+    needed = omega_max / radians_per_step
     # the small tolerance keeps an exact fit (target chosen for this rate) at its multiple
     multiple = max(1, math.ceil(needed / MODEL_RATE_QUANTUM * (1.0 - 1e-12)))
     return multiple * MODEL_RATE_QUANTUM
@@ -158,8 +159,9 @@ def choose_sampling(config: GearboxConfig, description: ModelDescription) -> Sam
     :data:`MAX_RESAMPLING_FACTOR`.
     """
     fs = config.signal.sample_rate
-    rate = model_rate(config, description)
+    omega_max = stiffest_mode(description)
     target = config.numerics.radians_per_step
+    rate = model_rate(omega_max, target)
     exact_rate = Fraction(rate)
     if rate > fs * MAX_STEPS_PER_SAMPLE:
         # the lowest whole number of hertz that works on both counts
@@ -169,7 +171,7 @@ def choose_sampling(config: GearboxConfig, description: ModelDescription) -> Sam
         raise ConfigError(
             f"signal.sample_rate = {fs!r} is out of range for this model: allowed >= "
             f"{lowest:g} Hz (its stiffest mode, "
-            f"{stiffest_mode(description) / (2 * math.pi):.0f} Hz, needs a model rate of "
+            f"{omega_max / (2 * math.pi):.0f} Hz, needs a model rate of "
             f"{rate:g} Hz at numerics.radians_per_step = {target:g}, and at most "
             f"{MAX_STEPS_PER_SAMPLE} steps per sample are decimated)"
         )
