@@ -119,19 +119,20 @@ class LiveParameter:
         return Limit(lim.low / self.scale, high / self.scale, self.unit, lim.integer)
 
     def widest_limit(self, config: GearboxConfig) -> Limit:
-        """The range over every member a live choice can put the fault on (the
-        spall tooth: up to the larger gear's teeth - 1), for the node's
-        descriptor: ROS checks a set against it before the node sees it, and a
-        set may change the member too (``spall_gear``), or an earlier one may
-        have. The node then checks the member in effect (:meth:`limit`)."""
-        if (self.section, self.field) != (("fault", "spall"), "tooth"):
+        """The range over every member (pinion, gear) the parameter's fault can be
+        on, for the node's descriptor: ROS checks a set against it before the node
+        sees it, and a set may change the member too (``spall_gear``), or an
+        earlier one may have. The node then checks the member in effect
+        (:meth:`limit`). A parameter whose section has no member: :meth:`limit`."""
+        section: Any = config
+        for name in self.section:
+            section = getattr(section, name)
+        if not hasattr(section, "gear"):
             return self.limit(config)
-        members = [
-            config.replace(fault=dataclasses.replace(
-                config.fault, spall=dataclasses.replace(config.fault.spall, gear=member)))
+        limits = [
+            self.limit(_replace_at(config, self.section, {"gear": member}))
             for member in TOOTH_FAULT_GEARS
-        ]  # fmt: skip
-        limits = [self.limit(c) for c in members]
+        ]
         widest = max(limits, key=lambda lim: lim.high)
         return Limit(min(lim.low for lim in limits), widest.high, widest.unit, widest.integer)
 
