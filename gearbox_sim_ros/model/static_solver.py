@@ -102,21 +102,29 @@ def _newton_step(jacobian: np.ndarray, r: np.ndarray) -> np.ndarray | None:
     return step if np.all(np.isfinite(step)) else None
 
 
-def _line_search(
-    residual: Residual, x: np.ndarray, step: np.ndarray, norm: float
+def _backtrack(
+    residual: Residual, x: np.ndarray, step: np.ndarray, accept: Callable[[float, float], bool]
 ) -> tuple[np.ndarray, np.ndarray, float] | None:
-    """The Newton step, halved until the residual norm falls enough (None: never)."""
+    """``step``, halved until ``accept(norm, t)`` holds for the residual norm at
+    ``x + t step`` (None: never)."""
     t = 1.0
     for _ in range(BACKTRACKS):
         candidate = x + t * step
         r = residual(candidate)
         if np.all(np.isfinite(r)):
             value = float(np.linalg.norm(r))
-            # along a Newton step the norm's directional derivative is -norm
-            if value <= (1.0 - ARMIJO * t) * norm:
+            if accept(value, t):
                 return candidate, r, value
         t *= 0.5
     return None
+
+
+def _line_search(
+    residual: Residual, x: np.ndarray, step: np.ndarray, norm: float
+) -> tuple[np.ndarray, np.ndarray, float] | None:
+    """The Newton step, halved until the residual norm falls enough (None: never)."""
+    # along a Newton step the norm's directional derivative is -norm
+    return _backtrack(residual, x, step, lambda value, t: value <= (1.0 - ARMIJO * t) * norm)
 
 
 def _regularised_step(
@@ -130,21 +138,12 @@ def _regularised_step(
     """The step on ``jacobian + mu reference`` with the smallest ``mu`` that, at
     full length or halved, lowers the residual norm (None: none does)."""
     for mu in REFERENCE_FRACTIONS:
-        try:
-            step = np.linalg.solve(jacobian + mu * reference, -r)
-        except np.linalg.LinAlgError:
+        step = _newton_step(jacobian + mu * reference, r)
+        if step is None:
             continue
-        if not np.all(np.isfinite(step)):
-            continue
-        t = 1.0
-        for _ in range(BACKTRACKS):
-            candidate = x + t * step
-            values = residual(candidate)
-            if np.all(np.isfinite(values)):
-                value = float(np.linalg.norm(values))
-                if value < norm:
-                    return candidate, values, value
-            t *= 0.5
+        moved = _backtrack(residual, x, step, lambda value, t: value < norm)
+        if moved is not None:
+            return moved
     return None
 
 
