@@ -188,11 +188,13 @@ def test_spectrum_above_25k6_is_that_of_the_default_rate(spectrum_at_51k2, sampl
     within 90 dB of the total power is within 1 % of the 51.2 kHz run, on the
     paper's spalled gearbox and on the realistic default (all of whose bands
     are within 90 dB). Every rate runs on the model's step, so only the output
-    filter differs. (Before, the step changed with the rate, and bands 40-85 dB
-    down moved by up to 27 %.) Below the 90 dB the 80 dB filter's own alias
-    floor shows: bands of the paper's gearbox 100 dB down move up to 2.1 % at
-    32 kHz, from the ~20 kHz content that folds onto them (0.2 % with a 100 dB
-    filter; why it stays 80 dB: simulator.FIR_STOPBAND_DB)."""
+    filter differs; where no fractional decimation folds anything onto the weak
+    bands (25.6, 102.4, 204.8 kHz), every band. (Before, the step changed with
+    the rate, and bands 40-85 dB down moved by up to 27 %.) Below the 90 dB
+    the 80 dB filter's own alias floor shows: bands of the paper's gearbox
+    100 dB down move up to 2.1 % at 32 kHz, from the ~20 kHz content that
+    folds onto them (0.2 % with a 100 dB filter; why it stays 80 dB:
+    simulator.FIR_STOPBAND_DB)."""
     config, reference = spectrum_at_51k2
     sim = GearboxSimulator(_at_rate(config, sample_rate))
     assert sim.time_step == 1.0 / MODEL_RATE
@@ -204,6 +206,12 @@ def test_spectrum_above_25k6_is_that_of_the_default_rate(spectrum_at_51k2, sampl
     deviation = np.abs(ours / ref - 1.0)
     share = ref / ref.sum(axis=0)
     assert deviation[share >= 1e-9].max() < 0.01
+    # every band, weak ones too, where no fractional decimation folds anything onto
+    # them: an integer ratio (25.6 kHz: 1/4, as the test asked before) or no
+    # decimation at all (102.4 kHz as is, 204.8 kHz interpolated)
+    sampling = sim.sampling
+    if sampling.up == 1 or sampling.up >= sampling.down:
+        assert deviation.max() < 0.01
     assert np.abs(ours.sum(axis=0) / ref.sum(axis=0) - 1.0).max() < 0.01
 
 
