@@ -110,3 +110,5 @@ signal:
 numerics:
   radians_per_step: 1.0       # |lambda| dt of the stiffest mode (16.1 kHz sensor resonators): the
                               # RK4 step follows from the model, 9.77 us (2 per sample) at 51.2 kHz
+  scheme: rk4                 # rk4 | lawson: the resonators' mounts solved exactly, the step set by
+                              # the 6.2 kHz mesh mode (numerics.py; README, "Integration schemes")

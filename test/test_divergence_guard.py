@@ -30,7 +30,7 @@ def _kernel_status(y: np.ndarray, bound: float) -> int:
     # 2 steps per sample (down 2, up 1), 4 samples
     return kernel.module.advance(
         y, np.zeros(kernel.n_phases), sim._params, sim._table_values, sim._ball_cos,
-        sim._ball_sin, sim.time_step, 2, 1, 4, fir, np.zeros(1, dtype=np.int64),
+        sim._ball_sin, sim._exact, sim.time_step, 2, 1, 4, fir, np.zeros(1, dtype=np.int64),
         np.zeros((2, kernel.n_raw)), np.zeros(2, dtype=np.int64), np.empty((4, kernel.n_raw)),
         np.empty((0, 1)), bound, np.empty(0), np.empty(0),
     )  # fmt: skip

@@ -21,6 +21,7 @@ peak; ``--ideal`` on the paper's perfect gearbox).
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import os
 import statistics
@@ -32,6 +33,7 @@ import time
 import numpy as np
 
 from ..model import GearboxConfig, GearboxSimulator, MeshStiffness, SpallFault
+from ..model.config import INTEGRATION_SCHEMES
 
 PAPER_SPALL = SpallFault(length=2e-3, width=20e-3, depth=1e-3)
 #: a bearing defect for the cost figures: 1 mm wide, 0.1 mm deep (m)
@@ -64,7 +66,16 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                              "configuration's)")  # fmt: skip
     parser.add_argument("--ideal", action="store_true",
                         help="the convergence table on the paper's perfect gearbox")
+    parser.add_argument("--scheme", choices=INTEGRATION_SCHEMES, default=None,
+                        help="the integration scheme (numerics.scheme) of every figure "
+                             "(default: the configuration's)")  # fmt: skip
     parser.set_defaults(func=run)
+
+
+def _with_scheme(config: GearboxConfig, args: argparse.Namespace) -> GearboxConfig:
+    if args.scheme is None:
+        return config
+    return config.replace(numerics=dataclasses.replace(config.numerics, scheme=args.scheme))
 
 
 def real_time_factor(config: GearboxConfig, duration: float) -> float:
@@ -163,7 +174,7 @@ def start_times() -> dict[str, float]:
 def convergence(args: argparse.Namespace) -> int:
     from ..convergence import convergence_table, format_table, with_radians_per_step
 
-    base = GearboxConfig().paper_ideal() if args.ideal else GearboxConfig()
+    base = _with_scheme(GearboxConfig().paper_ideal() if args.ideal else GearboxConfig(), args)
     if args.radians_per_step is not None:
         base = with_radians_per_step(base, args.radians_per_step)
     rows, steps = convergence_table(base, args.convergence_duration)
@@ -171,7 +182,8 @@ def convergence(args: argparse.Namespace) -> int:
         print(json.dumps({"steps_s": steps, "rows": [vars(r) for r in rows]}, indent=2))
         return 0
     gearbox = "the paper's perfect gearbox" if args.ideal else "the realistic default"
-    label = (f"{gearbox} at numerics.radians_per_step = {base.numerics.radians_per_step:g}, "
+    label = (f"{gearbox}, numerics.scheme = {base.numerics.scheme}, "
+             f"numerics.radians_per_step = {base.numerics.radians_per_step:g}, "
              f"{args.convergence_duration:g} s per run")  # fmt: skip
     print(format_table(rows, steps, label))
     return 0
@@ -180,7 +192,7 @@ def convergence(args: argparse.Namespace) -> int:
 def run(args: argparse.Namespace) -> int:
     if args.convergence:
         return convergence(args)
-    base = GearboxConfig()
+    base = _with_scheme(GearboxConfig(), args)
     figures: dict[str, object] = {}
     figures["real_time_factor"] = {
         "healthy": real_time_factor(base, args.duration),

@@ -456,16 +456,29 @@ class SignalConfig:
     seed: int = _limit(0, 0, 2**31 - 1, "", integer=True)
 
 
+#: ``NumericsConfig.scheme`` choices
+INTEGRATION_SCHEMES = ("rk4", "lawson")
+
+
 @dataclass(frozen=True)
 class NumericsConfig:
     """Accuracy target of the integrator (see :mod:`.numerics`).
 
     ``radians_per_step`` is the largest angle ``|lambda| dt`` the model's
     stiffest mode may turn in one RK4 step; the step follows from it and the
-    model, whatever the sample rate. RK4 is stable up to 2.83.
+    model, whatever the sample rate. RK4 is stable up to 2.83. ``scheme``
+    ``lawson`` takes the sensor resonators (the stiffest modes) out of that
+    bound: their mounts are integrated exactly, and the step follows from the
+    stiffest mode of the rest (:mod:`.numerics`).
     """
 
     radians_per_step: float = _limit(1.0, 0.05, 2.5, "rad")
+    scheme: str = _choice(
+        "rk4", INTEGRATION_SCHEMES,
+        doc="rk4: every coordinate by classical RK4; lawson: the sensor resonators' "
+        "linear mounts solved exactly (Lawson's integrating-factor RK4), the step "
+        "set by the stiffest of the rest",
+    )  # fmt: skip
 
 
 @dataclass(frozen=True)

@@ -74,6 +74,10 @@ class ModelDescription:
     tacho: Tacho
     gravity: float = GRAVITY
     tooth_errors: tuple[ToothErrors, ...] = ()
+    #: names of linear spring-dampers the integrator solves exactly (Lawson's
+    #: scheme, :mod:`.numerics`): each ties a pendant body (one no other element
+    #: touches, a sensor resonator) to its anchor
+    exact: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         layout = self.layout
@@ -91,6 +95,34 @@ class ModelDescription:
         for sensor in self.sensors:
             layout.index(sensor.body, sensor.coordinate)
         layout.index(self.tacho.body, "rotation")
+        self.exact_blocks()  # checks what self.exact names
+
+    def exact_blocks(self) -> list[tuple[str, str, int, int]]:
+        """``(element, coordinate, anchor, pendant)`` for every coordinate of every
+        element in :attr:`exact`: the pair of coordinates (layout indices) whose
+        linear coupling the integrator solves exactly (:mod:`.numerics`)."""
+        from .elements.spring_damper import SpringDamper
+
+        layout = self.layout
+        blocks = []
+        used: set[int] = set()
+        for name in self.exact:
+            e = self.element(name)
+            if not isinstance(e, SpringDamper) or e.b is None or e.guarded:
+                raise ValueError(f"exact element {name!r} must be an unguarded spring-damper "
+                                 "between two bodies")  # fmt: skip
+            touching = [o.name for o in self.elements if e.a in o.bodies() and o is not e]
+            if touching:
+                raise ValueError(f"exact element {name!r}: its body {e.a!r} must hang on it "
+                                 f"alone, but {touching} act on it too")  # fmt: skip
+            for q in e.coordinates:
+                pair = (layout.index(e.b, q), layout.index(e.a, q))
+                if used & set(pair):
+                    raise ValueError(f"exact element {name!r}: coordinate {e.b}.{q} is in "
+                                     "another exact element already")  # fmt: skip
+                used |= set(pair)
+                blocks.append((name, q, *pair))
+        return blocks
 
     @functools.cached_property
     def layout(self) -> DofLayout:
@@ -123,6 +155,7 @@ class ModelDescription:
             ],  # fmt: skip
             "sensors": [[s.channel, s.body, s.coordinate] for s in self.sensors],
             "tacho": [self.tacho.phase, self.tacho.body, self.tacho.sense],
+            "exact": list(self.exact),
         }
 
     def topology_hash(self) -> str:

@@ -286,4 +286,7 @@ def describe(config: GearboxConfig, tooth_errors: ToothErrors | None = None) -> 
         sensors=sensors,
         tacho=Tacho(f"shaft{studied + 1}", names[studied], train.senses[studied]),
         tooth_errors=tuple(errors),
+        # Lawson's scheme solves the resonators' mounts exactly (numerics.py)
+        exact=tuple(f"{s}_mount" for _, s in sorted(sensor_of.items()))
+        if config.numerics.scheme == "lawson" else (),
     )  # fmt: skip

@@ -48,6 +48,21 @@ deflection (inner race to housing) exceeds a millimetre, or whose state is not
 finite, has left the model's range of validity (teeth a module = 3 mm high,
 bearing clearance 10 um) and stops with an error.
 
+Lawson's scheme (``numerics.scheme: lawson``). The resonators are light (1 kg)
+and stiff, and linear: each is a spring-damper from its housing to a body
+nothing else touches. The description names those mounts ``exact``; the
+kernel solves each mount's two coordinates (housing and resonator, position
+and velocity) with its exact propagator ``exp(L t)`` (:func:`exact_propagators`)
+and the rest with RK4 in the frame that propagator turns (Lawson 1967,
+"Generalized Runge-Kutta processes for stable systems with large Lipschitz
+constants"; the integrating-factor RK4 of Hochbruck & Ostermann 2010, Acta
+Numerica 19, section 2.7): exact for the mounts' own motion, fourth order
+for the coupling, with no step bound from them. The step then follows from
+the stiffest mode of the rest (:func:`stiffest_mode` leaves the exact elements
+out): the mesh mode near 6.2 kHz, 51.2 kHz at 1 rad per step. The model rate
+is also at least :data:`OUTPUT_FLOOR` times the sample rate, so the output
+filter has the model's signal up to its stop band (76.8 kHz at 51.2 kHz).
+
 The linearised model comes from the elements themselves: each gives its own
 linearisation at its stiffest (``linear_terms``: the mesh at the top of its
 stiffness table, shafts uncracked, bearings under an upper bound of their
@@ -69,6 +84,10 @@ import numpy as np
 from .config import ConfigError, GearboxConfig
 from .description import ModelDescription
 
+#: Lawson's scheme: the model's rate is at least this times the sample rate, so
+#: the output filter (pass band to 0.4, stop band from 0.6 of the sample rate)
+#: has the model's signal up to its stop band to work on (module docstring)
+OUTPUT_FLOOR = 1.2
 #: most integrator steps per output sample (down / up) accepted
 MAX_STEPS_PER_SAMPLE = 4096
 #: the model's rate is a whole multiple of this (Hz; module docstring)
@@ -84,20 +103,24 @@ STATIC_FRACTION_OF_BOUND = 0.5
 
 
 def linearised_matrices(
-    description: ModelDescription, static: bool = False
+    description: ModelDescription, static: bool = False, explicit_only: bool = False
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Mass, stiffness and damping matrices (n_dof x n_dof) in state order.
 
     ``static=False``: every element at its stiffest (for the step);
     ``static=True``: as at rest at the start (every nominal phase 0: the mesh at
     its table's first entry, the crack as open as it is there), for the
-    static-equilibrium guess.
+    static-equilibrium guess. ``explicit_only``: without the elements the
+    integrator solves exactly (``description.exact``).
     """
     layout = description.layout
     n = layout.n_dof
     stiffness = np.zeros((n, n))
     damping = np.zeros((n, n))
+    skipped = set(description.exact) if explicit_only else set()
     for element in description.elements:
+        if element.name in skipped:
+            continue
         for u, k, c in element.linear_terms(layout, static):
             outer = np.outer(u, u)
             stiffness += k * outer
@@ -106,8 +129,9 @@ def linearised_matrices(
 
 
 def stiffest_mode(description: ModelDescription) -> float:
-    """Largest ``|lambda|`` (rad/s) of the linearised model's state matrix."""
-    mass, stiffness, damping = linearised_matrices(description)
+    """Largest ``|lambda|`` (rad/s) of the linearised model's state matrix, without
+    the elements the integrator solves exactly (their modes set no step)."""
+    mass, stiffness, damping = linearised_matrices(description, explicit_only=True)
     inv_mass = np.diag(1.0 / np.diag(mass))
     n = mass.shape[0]
     state_matrix = np.block(
@@ -144,6 +168,13 @@ def model_rate(omega_max: float, radians_per_step: float) -> float:
     return multiple * MODEL_RATE_QUANTUM
 
 
+def output_floor(sample_rate: float) -> float:
+    """The lowest model rate (a multiple of the quantum) whose own band reaches the
+    output filter's stop band, :data:`OUTPUT_FLOOR` times ``sample_rate``."""
+    multiple = math.ceil(OUTPUT_FLOOR * sample_rate / MODEL_RATE_QUANTUM * (1.0 - 1e-12))
+    return max(1, multiple) * MODEL_RATE_QUANTUM
+
+
 def _resampling_works(fs: Fraction, rate: Fraction) -> bool:
     ratio = fs / rate
     factors_ok = max(ratio.numerator, ratio.denominator) <= MAX_RESAMPLING_FACTOR
@@ -162,6 +193,8 @@ def choose_sampling(config: GearboxConfig, description: ModelDescription) -> Sam
     omega_max = stiffest_mode(description)
     target = config.numerics.radians_per_step
     rate = model_rate(omega_max, target)
+    if description.exact:
+        rate = max(rate, output_floor(fs))
     exact_rate = Fraction(rate)
     if rate > fs * MAX_STEPS_PER_SAMPLE:
         # the lowest whole number of hertz that works on both counts
@@ -186,3 +219,55 @@ def choose_sampling(config: GearboxConfig, description: ModelDescription) -> Sam
             f"nearest: {', '.join(f'{n:g}' for n in sorted(nearest))} Hz"
         )
     return Sampling(rate, ratio.numerator, ratio.denominator)
+
+
+def exact_propagators(description: ModelDescription, dt: float) -> np.ndarray:
+    """For every exact block (:meth:`.ModelDescription.exact_blocks`), its linear
+    operator ``L`` and the exact propagators ``exp(L dt / 2)``, ``exp(L dt)``:
+    shape ``(n_blocks, 3, 4, 4)``, on the block's state ``(q_anchor, q_pendant,
+    v_anchor, v_pendant)``.
+
+    ``L`` is the two masses joined by the spring-damper alone. Its solution is
+    the centre of mass moving uniformly and the stretch ``z = q_pendant -
+    q_anchor`` ringing as a damped oscillator, ``z'' = -(k z + c z') / mu`` with
+    the reduced mass ``mu``; both are solved in closed form (the oscillator by
+    its eigenvectors: the centre of mass's double zero eigenvalue would make an
+    eigen-decomposition of ``L`` itself singular).
+    """
+    inertias = description.layout.inertias()
+    blocks = description.exact_blocks()
+    out = np.zeros((len(blocks), 3, 4, 4))
+    for b, (name, _, anchor, pendant) in enumerate(blocks):
+        element = description.element(name)
+        k, c = element.parameters()["stiffness"], element.parameters()["damping"]
+        m_a, m_p = inertias[anchor], inertias[pendant]
+        total = m_a + m_p
+        mu = m_a * m_p / total
+        operator = np.array([
+            [0.0, 0.0, 1.0, 0.0],
+            [0.0, 0.0, 0.0, 1.0],
+            [-k / m_a, k / m_a, -c / m_a, c / m_a],
+            [k / m_p, -k / m_p, c / m_p, -c / m_p],
+        ])  # fmt: skip
+        # (q_a, q_p, v_a, v_p) -> (centre, stretch, centre's speed, stretch rate)
+        to_modal = np.array([
+            [m_a / total, m_p / total, 0.0, 0.0],
+            [-1.0, 1.0, 0.0, 0.0],
+            [0.0, 0.0, m_a / total, m_p / total],
+            [0.0, 0.0, -1.0, 1.0],
+        ])  # fmt: skip
+        from_modal = np.linalg.inv(to_modal)
+        relative = np.array([[0.0, 1.0], [-k / mu, -c / mu]])
+        eigenvalues, vectors = np.linalg.eig(relative)
+        inverse = np.linalg.inv(vectors)
+        out[b, 0] = operator
+        for slot, t in ((1, 0.5 * dt), (2, dt)):
+            ring = (vectors @ np.diag(np.exp(eigenvalues * t)) @ inverse).real
+            modal = np.array([
+                [1.0, 0.0, t, 0.0],
+                [0.0, ring[0, 0], 0.0, ring[0, 1]],
+                [0.0, 0.0, 1.0, 0.0],
+                [0.0, ring[1, 0], 0.0, ring[1, 1]],
+            ])  # fmt: skip
+            out[b, slot] = from_modal @ modal @ to_modal
+    return out

@@ -501,6 +501,8 @@ class GearboxSimulator:
         if kernel is not None:
             self._params = kernel.parameter_vector(self._description)
         self._table_values = Kernel.tables(self._description)
+        # Lawson's scheme: the exact blocks' propagators at this step (empty for RK4)
+        self._exact = numerics.exact_propagators(self._description, self._time_step)
         self._config = config
 
     def reset(self) -> None:
@@ -777,7 +779,7 @@ class GearboxSimulator:
         blocks = max(1, round(SETTLING_TIME / (steps * self._time_step)))
         out = np.empty((blocks, k.n_raw))
         bad = k.module.advance(
-            y, phases, p, self._table_values, self._ball_cos, self._ball_sin,
+            y, phases, p, self._table_values, self._ball_cos, self._ball_sin, self._exact,
             self._time_step, steps, 1, blocks, fir, np.zeros(1, dtype=np.int64), history,
             history_pos, out, np.empty((0, 1)),
             SETTLING_BOUND, _CONSTANT, _CONSTANT,
@@ -950,7 +952,7 @@ class GearboxSimulator:
         speed, load = self._profile_factors(self._sample_index, n_samples)
         bad = k.module.advance(
             self._y, self._phases, self._params, self._table_values,
-            self._ball_cos, self._ball_sin, self._time_step, self._sampling.down,
+            self._ball_cos, self._ball_sin, self._exact, self._time_step, self._sampling.down,
             self._sampling.up, n_samples, self._fir, self._fir_centre, self._history,
             self._history_pos, out, states,
             numerics.DISPLACEMENT_BOUND, speed, load,
