@@ -23,6 +23,7 @@ import pytest
 from gearbox_sim_ros.analysis.kurtogram import select_band_by_kurtosis
 from gearbox_sim_ros.analysis.spectra import amplitude_at, envelope_spectrum
 from gearbox_sim_ros.model import GearboxConfig, GearboxSimulator, drivetrain, numerics
+from gearbox_sim_ros.model.assemble import kernel_for
 from gearbox_sim_ros.model.config import ConfigError
 from gearbox_sim_ros.model.elements.ball_bearing import slip_offset, slip_walk
 from gearbox_sim_ros.model.geometry import characteristic_frequencies
@@ -191,14 +192,25 @@ def test_default_step_resolves_a_ball_entering_the_defect(runs):
 
 
 def test_defect_changes_between_chunks_without_recompiling():
+    """A topology has two kernels, with and without the defect law (both warmed by
+    the set-up); a defect set between chunks moves to the first, changing it
+    again keeps it, and a healthy bearing goes back to the second."""
     sim = GearboxSimulator(BASE)
-    kernel = sim.kernel_path
+    healthy = sim.kernel_path
     sim.advance(512)
     sim.update(bearing=_defect("inner").fault.bearing)
     chunk = sim.advance(512)
-    assert sim.kernel_path == kernel
+    with_law = sim.kernel_path
+    assert with_law != healthy
+    assert with_law == kernel_for(sim.description, defect_law=True).path
     assert sim.config.fault.bearing.kind == "inner"
     assert np.all(np.isfinite(chunk.accel))
+    sim.update(bearing=_defect("outer").fault.bearing)
+    sim.advance(512)
+    assert sim.kernel_path == with_law
+    sim.update(bearing=BASE.fault.bearing)
+    sim.advance(512)
+    assert sim.kernel_path == healthy
 
 
 @pytest.mark.parametrize(

@@ -125,7 +125,10 @@ class ParameterLayout:
 class _Writer:
     """The :class:`~.elements.base.Emitter` the elements write their lines to."""
 
-    def __init__(self, description: ModelDescription, params: ParameterLayout) -> None:
+    def __init__(
+        self, description: ModelDescription, params: ParameterLayout, defect_law: bool = True
+    ) -> None:
+        self.defect_law = defect_law
         self.d = description
         self.params = params
         self.n = description.layout.n_dof
@@ -215,11 +218,13 @@ class _Writer:
 
 
 def _rhs_source(
-    d: ModelDescription, params: ParameterLayout, explicit_only: bool = False
-) -> tuple[str, _Writer]:
+    d: ModelDescription, params: ParameterLayout, explicit_only: bool = False,
+    defect_law: bool = True,
+) -> tuple[str, _Writer]:  # fmt: skip
     """The right-hand side's body; ``explicit_only``: without the elements solved
-    exactly (Lawson's scheme: the stepper adds their part, see :data:`_STEPPER`)."""
-    w = _Writer(d, params)
+    exactly (Lawson's scheme: the stepper adds their part, see :data:`_STEPPER`);
+    ``defect_law``: with the bearings' defect terms (:func:`generate_source`)."""
+    w = _Writer(d, params, defect_law)
     skipped = set(d.exact) if explicit_only else set()
     for index, element in enumerate(d.elements):
         if element.name in skipped:
@@ -529,11 +534,19 @@ $GUARD_NAMED
 '''
 
 
-def generate_source(description: ModelDescription) -> tuple[str, dict]:
-    """Kernel source for ``description`` and facts about it (channels, counts)."""
+def generate_source(description: ModelDescription, defect_law: bool = True) -> tuple[str, dict]:
+    """Kernel source for ``description`` and facts about it (channels, counts).
+
+    ``defect_law=False``: the kernel for runs with every bearing healthy. Its
+    bearings take the healthy law alone, as a bearing without defect terms
+    does; its arguments, parameter vector and tables are the other's, and so
+    are its samples, bit for bit, while no defect is active. The healthy law
+    on its own runs ~1.5x faster: the defect's code, even on a branch not
+    taken, slowed the whole stage loop (measured, benchmarks/element_kernel.py).
+    """
     d = description
     params = ParameterLayout(d)
-    rhs, writer = _rhs_source(d, params)
+    rhs, writer = _rhs_source(d, params, defect_law=defect_law)
     phase_values = "\n".join(
         f"                ph[{k}] = phases[{k}] + advanced[at, {k}]"
         for k in sorted(writer.phase_values)
@@ -541,7 +554,7 @@ def generate_source(description: ModelDescription) -> tuple[str, dict]:
     # the right-hand side written out in the stage loop: an inlined call binds every
     # array argument anew, and numba counts a reference on each at every exit (this
     # took the kernel from 157 to 86 ms per simulated second; benchmarks/element_kernel.py)
-    inline = _rhs_source(d, params, explicit_only=True)[0] if d.exact else rhs
+    inline = _rhs_source(d, params, True, defect_law)[0] if d.exact else rhs
     for pattern, repl in ((r"\by\[", "tmp["), (r"\bp\[", "q["), (r"\btrig\[", "trig_at[at, "),
                           (r"\bdydt\[", "stages[stage, "), (r"\bwant_raw\b", "stage == 0")):
         inline = re.sub(pattern, repl, inline)
@@ -670,8 +683,9 @@ def _fingerprint(source: str) -> str:
 class Kernel:
     """A compiled kernel for one topology, and how to feed it."""
 
-    def __init__(self, description: ModelDescription) -> None:
-        self.source, facts = generate_source(description)
+    def __init__(self, description: ModelDescription, defect_law: bool = True) -> None:
+        self.defect_law = defect_law
+        self.source, facts = generate_source(description, defect_law)
         self.raw_channels: list[str] = facts["raw_channels"]
         self.n_raw = len(self.raw_channels) + 2  # + tacho cos, sin
         self.params = ParameterLayout(description)
@@ -738,12 +752,22 @@ def _load(path: Path) -> ModuleType:
     return _LOADED[path]
 
 
-_KERNELS: dict[str, Kernel] = {}
+_KERNELS: dict[tuple[str, bool], Kernel] = {}
 
 
-def kernel_for(description: ModelDescription) -> Kernel:
-    """The compiled kernel of ``description``'s topology (one per process and topology)."""
-    key = description.topology_hash()
+def kernel_for(description: ModelDescription, defect_law: bool = True) -> Kernel:
+    """The compiled kernel of ``description``'s topology, with or without the
+    bearings' defect law (:func:`generate_source`; one per process, topology and law)."""
+    key = (description.topology_hash(), defect_law)
     if key not in _KERNELS:
-        _KERNELS[key] = Kernel(description)
+        _KERNELS[key] = Kernel(description, defect_law)
     return _KERNELS[key]
+
+
+def needs_defect_law(description: ModelDescription) -> bool:
+    """Whether a bearing of ``description`` has an active defect (its kernel then
+    needs the defect law)."""
+    return any(
+        b.models_defects and b.parameters()["defect_depth"] > 0.0
+        for b in description.elements_of(BallBearing)
+    )

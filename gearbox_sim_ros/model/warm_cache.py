@@ -20,18 +20,23 @@ from .config import ConfigError, GearboxConfig, load_config
 
 
 def warm(configs: Sequence[GearboxConfig]) -> Iterator[tuple[Path, float]]:
-    """Build each configuration's simulator and advance it one sample.
+    """Build each configuration's simulator and advance it one sample, healthy and
+    with a bearing defect (each topology has a kernel without the bearings'
+    defect law and one with it, see ``assemble.generate_source``; a defect set
+    live then loads the second instead of compiling it).
 
-    Yields the kernel file and the seconds it took (compiling, or loading the
+    Yields each kernel file and the seconds it took (compiling, or loading the
     compiled copy when it is cached already).
     """
     from .simulator import GearboxSimulator  # numba and the kernel: only when asked
 
     for config in configs:
-        start = time.perf_counter()
-        sim = GearboxSimulator(config, warmup=0.0)
-        sim.advance(1)
-        yield sim.kernel_path, time.perf_counter() - start
+        defect = config.with_bearing_defect(kind="outer", width=1e-3, depth=0.1e-3)
+        for variant in (config, defect):
+            start = time.perf_counter()
+            sim = GearboxSimulator(variant, warmup=0.0)
+            sim.advance(1)
+            yield sim.kernel_path, time.perf_counter() - start
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -46,7 +51,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ConfigError as error:
         print(f"warm_cache: error: {error}", file=sys.stderr)
         return 2
-    names = ["built-in gearbox", *args.configs]
+    names = [
+        f"{name}{kind}" for name in ["built-in gearbox", *args.configs]
+        for kind in ("", " (bearing defect law)")
+    ]  # fmt: skip
     for name, (path, seconds) in zip(names, warm(configs), strict=True):
         print(f"{name}: {path.name} ready in {seconds:.1f} s")
     return 0

@@ -396,8 +396,9 @@ class BallBearing:
             out.guard(f"deflection {q}", f"{out.pos(i, q)} - {out.pos(o, q)}")
 
     def _defect_arguments(self, out: Emitter) -> str:
-        if not self.models_defects:
-            # no defect terms: depth 0 keeps the law on its healthy branch
+        if not (self.models_defects and out.defect_law):
+            # no defect terms: depth 0 keeps the law on its healthy branch, and the
+            # compiler drops the other (the kernel without the defect law, assemble.py)
             return "0.0, 0.0, 0.0, 0.0, ball_cos[0], " + ", ".join(["0.0"] * 7 + ["1.0"] * 3)
         names = ("defect_outer", "defect_inner", "defect_ball", "defect_width", "defect_depth",
                  "defect_angle", "slip", "ball_radius", "outer_radius", "inner_radius")  # fmt: skip

@@ -32,6 +32,10 @@ LAW_OPTIONS: dict[str, Any] = dict(cache=True, fastmath=True, error_model="numpy
 class Emitter(Protocol):
     """The generator's side of :meth:`Element.emit` (see :mod:`..assemble`)."""
 
+    #: False for the kernel that leaves out the laws of faults none of its
+    #: elements has (the bearings' defect terms; see :mod:`..assemble`)
+    defect_law: bool
+
     def pos(self, body: str, coordinate: str) -> str: ...
     def vel(self, body: str, coordinate: str) -> str: ...
     def param(self, name: str) -> str: ...

@@ -1,0 +1,87 @@
+"""The integration schemes' speed side by side in one run (issue 14 item 2).
+
+Run (after ``bash scripts/setup.sh``)::
+
+    source scripts/env.sh
+    python benchmarks/schemes.py                      # ~1 min
+    python benchmarks/schemes.py --rounds 20 --seconds 2
+
+Three integrators on the realistic default (1500 rpm, 20 N m, 51.2 kHz), in
+chunks of 0.1 s, alternating in rounds (each round in another order) so that
+the shared machine's load falls on all alike:
+
+- **frozen**: the integrator of the day issue 14 was filed
+  (``benchmarks/frozen/dynamics_before_issue8.py``, driven as
+  ``before_after.py`` drives it). It runs the model of that day: linear
+  bearings and one mesh spring, no ball-by-ball contact, no per-pair mesh.
+- **rk4**: today's kernel at today's default (``numerics.scheme: rk4``, 102.4 kHz).
+- **lawson**: the same kernel with the resonators' mounts solved exactly
+  (``numerics.scheme: lawson``, 76.8 kHz at 51.2 kHz output).
+
+The figure is CPU time (``time.process_time``) per simulated second, median
+over the rounds, and each round's ratios (median and quartiles). It prints
+figures; it asserts nothing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import statistics
+import sys
+import time
+from pathlib import Path
+
+from gearbox_sim_ros.model import GearboxConfig, GearboxSimulator
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from before_after import BeforeSimulator, _load_frozen  # noqa: E402
+
+
+def cpu_per_simulated_second(sim: GearboxSimulator, seconds: float) -> float:
+    n = round(0.1 * sim.sample_rate)
+    chunks = max(1, round(seconds / 0.1))
+    start = time.process_time()
+    for _ in range(chunks):
+        sim.advance(n)
+    return (time.process_time() - start) / (chunks * 0.1)
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--rounds", type=int, default=12)
+    parser.add_argument("--seconds", type=float, default=1.0, help="simulated s per round each")
+    args = parser.parse_args()
+    BeforeSimulator.frozen = _load_frozen()
+    config = GearboxConfig()
+    lawson = config.replace(numerics=dataclasses.replace(config.numerics, scheme="lawson"))
+    sims = {
+        "frozen": BeforeSimulator(config),
+        "rk4": GearboxSimulator(config),
+        "lawson": GearboxSimulator(lawson),
+    }
+    for sim in sims.values():
+        sim.advance(5120)  # compiled, loaded, warm
+    costs: dict[str, list[float]] = {name: [] for name in sims}
+    names = list(sims)
+    for i in range(args.rounds):
+        order = names[i % 3:] + names[: i % 3]
+        for name in order:
+            costs[name].append(cpu_per_simulated_second(sims[name], args.seconds))
+    print(f"realistic default, 51.2 kHz, {args.rounds} rounds x {args.seconds:g} s simulated each")
+    for name, sim in sims.items():
+        rate = sim.sampling.model_rate / 1e3
+        median = statistics.median(costs[name])
+        print(f"  {name:7s} ({rate:5.1f} kHz): {median * 1e3:6.2f} ms CPU per simulated "
+              f"second, {1 / median:5.1f}x real time")  # fmt: skip
+    for a, b in (("rk4", "lawson"), ("frozen", "lawson"), ("frozen", "rk4")):
+        ratios = [x / y for x, y in zip(costs[a], costs[b], strict=True)]
+        q = statistics.quantiles(ratios, n=4)
+        print(f"  speed {b} / {a}: median {statistics.median(ratios):.3f} "
+              f"(quartiles {q[0]:.3f} .. {q[2]:.3f})")  # fmt: skip
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
