@@ -330,7 +330,8 @@ def advance(y, phases, p, tables, ball_cos, ball_sin, exact, dt, down, up, n_sam
     or with Lawson's RK4 where the description solves elements exactly.
 
     exact: (N_EXACT, 3, 4, 4), every exact block's L, exp(L dt / 2), exp(L dt) on
-    its state EXACT_STATE[b] (numerics.exact_propagators); empty for none.
+    its state (housing, resonator: positions, then velocities; numerics.exact_propagators;
+    the indices are written out below); empty for none.
 
     The output rate is up/down times the integrator's (a rational resampler:
     down steps per up output samples). speed, load: factors of the configured
@@ -369,7 +370,6 @@ def advance(y, phases, p, tables, ball_cos, ball_sin, exact, dt, down, up, n_sam
     inc_full = np.empty(2 * N_PHASES)
     ph = np.zeros(N_PHASES)
     raw = np.empty(N_RAW + 2)
-$EXACT_ALLOC
     omega = np.empty(N_PHASES)
     for k in range(N_PHASES):
         omega[k] = p[k]
@@ -607,69 +607,59 @@ def generate_source(description: ModelDescription, defect_law: bool = True) -> t
     return source, facts
 
 
-_LAWSON = {
-    # E y and E^2 y of every block at the step's start (E = exp(L dt / 2))
-    "EXACT_ALLOC": """\
-    exact_y = np.empty((N_EXACT, 2, 4))
-    block = np.empty(4)""",
-    "EXACT_START": """\
-            for b in range(N_EXACT):
-                for r in range(4):
-                    e_half = 0.0
-                    e_full = 0.0
-                    for c in range(4):
-                        v = y[EXACT_STATE[b, c]]
-                        e_half += exact[b, 1, r, c] * v
-                        e_full += exact[b, 2, r, c] * v
-                    exact_y[b, 0, r] = e_half
-                    exact_y[b, 1, r] = e_full""",
-    # the stage states of Lawson's RK4 on the blocks (Hochbruck & Ostermann 2010,
-    # Acta Numerica 19, section 2.7): the stage derivatives are of the explicit
-    # part only; the blocks' own linear motion is carried by E
-    "EXACT_STAGE": """\
-                    for b in range(N_EXACT):
-                        if stage == 1:  # E (y + dt/2 k1)
-                            for r in range(4):
-                                block[r] = tmp[EXACT_STATE[b, r]]
-                            for r in range(4):
-                                acc = 0.0
-                                for c in range(4):
-                                    acc += exact[b, 1, r, c] * block[c]
-                                tmp[EXACT_STATE[b, r]] = acc
-                        elif stage == 2:  # E y + dt/2 k2
-                            for r in range(4):
-                                j = EXACT_STATE[b, r]
-                                tmp[j] = exact_y[b, 0, r] + half * previous[j]
-                        else:  # E^2 y + dt E k3
-                            for r in range(4):
-                                acc = 0.0
-                                for c in range(4):
-                                    acc += exact[b, 1, r, c] * previous[EXACT_STATE[b, c]]
-                                tmp[EXACT_STATE[b, r]] = exact_y[b, 1, r] + dt * acc""",
-    # E^2 y + dt/6 (E^2 k1 + 2 E (k2 + k3) + k4)
-    "EXACT_UPDATE": """\
-            for b in range(N_EXACT):
-                for r in range(4):
-                    acc = 0.0
-                    for c in range(4):
-                        j = EXACT_STATE[b, c]
-                        acc += exact[b, 2, r, c] * stages[0, j]
-                        acc += 2.0 * exact[b, 1, r, c] * (stages[1, j] + stages[2, j])
-                    j = EXACT_STATE[b, r]
-                    y[j] = exact_y[b, 1, r] + sixth * (acc + stages[3, j])""",
-}
-
-
 def _lawson_source(d: ModelDescription) -> dict[str, str]:
-    """The stepper's Lawson lines and the blocks' state indices (empty for plain RK4)."""
+    """The stepper's lines of Lawson's RK4 on the exact blocks (none for plain RK4).
+
+    Written out per block and row with the state indices as literals (a loop
+    over the blocks with the indices in an array cost a third more per step
+    than the arithmetic; benchmarks/schemes.py). ``E = exp(L dt / 2)`` is
+    ``exact[b, 1]``, ``E^2`` is ``exact[b, 2]``. The stages (Hochbruck &
+    Ostermann 2010, Acta Numerica 19, section 2.7), whose derivatives are of
+    the explicit part only (the blocks' own motion is carried by ``E``)::
+
+        Y2 = E (y + dt/2 k1)   Y3 = E y + dt/2 k2   Y4 = E^2 y + dt E k3
+        y' = E^2 y + dt/6 (E^2 k1 + 2 E (k2 + k3) + k4)
+    """
     blocks = d.exact_blocks()
     n = d.layout.n_dof
-    state = [[a, p, n + a, n + p] for _, _, a, p in blocks]
-    values = {key: (text if blocks else "") for key, text in _LAWSON.items()}
-    values["EXACT_CONSTANTS"] = (
-        f"N_EXACT = {len(blocks)}\nEXACT_STATE = np.array({state!r}, dtype=np.int64)"
-        if blocks else "N_EXACT = 0"
-    )  # fmt: skip
+    values = {"EXACT_CONSTANTS": f"N_EXACT = {len(blocks)}"}
+    start, stage1, stage2, stage3, update = [], [], [], [], []
+    for b, (_, _, anchor, pendant) in enumerate(blocks):
+        rows = (anchor, pendant, n + anchor, n + pendant)
+
+        def times(matrix: int, r: int, vector: list[str], b: int = b) -> str:
+            return " + ".join(f"exact[{b}, {matrix}, {r}, {c}] * {v}" for c, v in enumerate(vector))
+
+        in_y = [f"y[{j}]" for j in rows]
+        saved = [f"s{b}_{c}" for c in range(4)]
+        k3 = [f"previous[{j}]" for j in rows]
+        for r in range(4):
+            start.append(f"ey{b}_{r} = {times(1, r, in_y)}")
+            start.append(f"eey{b}_{r} = {times(2, r, in_y)}")
+        stage1 += [f"{saved[r]} = tmp[{j}]" for r, j in enumerate(rows)]
+        stage1 += [f"tmp[{j}] = {times(1, r, saved)}" for r, j in enumerate(rows)]
+        stage2 += [f"tmp[{j}] = ey{b}_{r} + half * previous[{j}]" for r, j in enumerate(rows)]
+        stage3 += [f"tmp[{j}] = eey{b}_{r} + dt * ({times(1, r, k3)})" for r, j in enumerate(rows)]
+        for r, j in enumerate(rows):
+            terms = " + ".join(
+                f"exact[{b}, 2, {r}, {c}] * stages[0, {jc}] + "
+                f"2.0 * exact[{b}, 1, {r}, {c}] * (stages[1, {jc}] + stages[2, {jc}])"
+                for c, jc in enumerate(rows)
+            )
+            update.append(f"y[{j}] = eey{b}_{r} + sixth * ({terms} + stages[3, {j}])")
+    if not blocks:
+        return {**values, "EXACT_START": "", "EXACT_STAGE": "", "EXACT_UPDATE": ""}
+
+    def indented(lines: list[str], spaces: int) -> str:
+        return "\n".join(" " * spaces + line for line in lines)
+
+    values["EXACT_START"] = indented(start, 12)
+    values["EXACT_STAGE"] = "\n".join([
+        " " * 20 + "if stage == 1:", indented(stage1, 24),
+        " " * 20 + "elif stage == 2:", indented(stage2, 24),
+        " " * 20 + "else:", indented(stage3, 24),
+    ])  # fmt: skip
+    values["EXACT_UPDATE"] = indented(update, 12)
     return values
 
 
