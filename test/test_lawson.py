@@ -139,3 +139,15 @@ def test_lawson_runs_join_across_chunks_and_checkpoints_bit_for_bit():
     whole.restore(middle)
     np.testing.assert_array_equal(whole.advance(1501).accel, rest.accel)
     np.testing.assert_array_equal(rest.accel, one.accel[1500:])
+
+
+def test_a_scheme_from_a_file_is_checked_and_used(tmp_path):
+    from gearbox_sim_ros.model.config import ConfigError, load_config
+
+    path = tmp_path / "gearbox.yaml"
+    path.write_text("numerics:\n  scheme: lawson\n")
+    assert load_config(path).numerics.scheme == "lawson"
+    path.write_text("numerics:\n  scheme: euler\n")
+    with pytest.raises(ConfigError, match=r"numerics\.scheme = 'euler' is not allowed: "
+                                          r"allowed values are rk4, lawson"):  # fmt: skip
+        load_config(path)
