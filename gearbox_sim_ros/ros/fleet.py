@@ -47,6 +47,12 @@ from .sim_clock import ClockWaitInterrupted
 from .sim_node import NODE_NAME, GearboxSimNode
 
 MAX_COUNT = 64
+#: the interpreter's switch interval in a fleet (s; Python's default is 5 ms). A
+#: gearbox thread coming back from the compiled kernel (which runs without the GIL)
+#: waits for the GIL until the thread holding it has used up its interval; with 16
+#: gearboxes those waits queued up into chunks 50-500 ms late (benchmarks/fleet.py,
+#: README "Measured figures")
+SWITCH_INTERVAL = 0.001
 #: the lateness percentiles (exit summary and /diagnostics) cover the last this many s
 #: of chunks: 10 min, longer than the 5 min fleet benchmark, yet the per-second
 #: percentile over the window stays cheap (6000 values per gearbox)
@@ -187,6 +193,7 @@ def main(argv: list[str] | None = None) -> int:
     # the rare 100-175 ms stalls that made chunks late (benchmarks/fleet.py, README).
     gc.collect()
     gc.freeze()
+    sys.setswitchinterval(SWITCH_INTERVAL)
     print(f"gearbox_fleet: {len(nodes)} gearboxes running: {', '.join(names[: len(nodes)])}",
           file=sys.stderr, flush=True)  # fmt: skip
     try:
