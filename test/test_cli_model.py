@@ -71,6 +71,19 @@ def test_simulate_writes_npz_and_json_summary(capsys, tmp_path):
     # the model's own rate, whatever is published: 51.2 kHz is half of it
     assert summary["model_rate_hz"] == 102400.0
     assert summary["resampling_up_down"] == [1, 2]
+    assert summary["integration_scheme"] == "rk4"
+
+
+def test_simulate_json_names_lawsons_scheme_and_its_rate(capsys, tmp_path):
+    config = tmp_path / "lawson.yaml"
+    config.write_text("numerics:\n  scheme: lawson\n")
+    code, out, _ = _run(capsys, "simulate", "--config", str(config), "--duration", "0.05",
+                        "--json")  # fmt: skip
+    assert code == 0
+    summary = json.loads(out)
+    assert summary["integration_scheme"] == "lawson"
+    assert summary["model_rate_hz"] == 76800.0  # 1.2 x 51.2 kHz, a multiple of 25.6 kHz
+    assert summary["resampling_up_down"] == [2, 3]
 
 
 def test_simulate_json_names_the_resampling_at_another_rate(capsys):

@@ -51,6 +51,7 @@ def summary(sim: GearboxSimulator, chunk: SimulationChunk, elapsed: float) -> di
         "samples": chunk.n_samples,
         # the integrator's own rate and how the output is made from it (model/numerics.py)
         "model_rate_hz": sim.sampling.model_rate,
+        "integration_scheme": config.numerics.scheme,
         "resampling_up_down": [sim.sampling.up, sim.sampling.down],
         "filter_delay_s": sim.filter_delay,
         "rms": rms,
