@@ -29,23 +29,13 @@ import argparse
 import dataclasses
 import statistics
 import sys
-import time
 from pathlib import Path
 
 from gearbox_sim_ros.model import GearboxConfig, GearboxSimulator
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from before_after import BeforeSimulator, _load_frozen  # noqa: E402
-
-
-def cpu_per_simulated_second(sim: GearboxSimulator, seconds: float) -> float:
-    n = round(0.1 * sim.sample_rate)
-    chunks = max(1, round(seconds / 0.1))
-    start = time.process_time()
-    for _ in range(chunks):
-        sim.advance(n)
-    return (time.process_time() - start) / (chunks * 0.1)
+from before_after import BeforeSimulator, _load_frozen, cpu_per_simulated_second  # noqa: E402
 
 
 def main() -> int:
@@ -68,7 +58,7 @@ def main() -> int:
     for i in range(args.rounds):
         order = names[i % 3:] + names[: i % 3]
         for name in order:
-            costs[name].append(cpu_per_simulated_second(sims[name], args.seconds))
+            costs[name].append(cpu_per_simulated_second(sims[name], args.seconds)[0])
     print(f"realistic default, 51.2 kHz, {args.rounds} rounds x {args.seconds:g} s simulated each")
     for name, sim in sims.items():
         rate = sim.sampling.model_rate / 1e3
