@@ -16,6 +16,11 @@ rounding would follow). The file name hashes the generated text together with
 the source of every law module and of this generator, so an edited law can
 never meet a stale compiled kernel.
 
+Two kernels per topology (:func:`kernel_for`): with the bearings' defect law,
+and without it for runs whose bearings are all healthy (the same samples,
+faster; :func:`generate_source`). Lawson's scheme (``ModelDescription.exact``,
+:mod:`.numerics`) adds its lines to the stepper (:func:`_lawson_source`).
+
 Parameter vector: the phase speeds, the inverse inertias in state order,
 gravity, the operating point of the moment (:data:`OPERATING`: speed factor,
 its rate, load factor; 1, 0, 1 in the vector, written by ``advance`` from the
@@ -542,7 +547,7 @@ def generate_source(description: ModelDescription, defect_law: bool = True) -> t
     does; its arguments, parameter vector and tables are the other's, and so
     are its samples, bit for bit, while no defect is active. The healthy law
     on its own runs ~1.5x faster: the defect's code, even on a branch not
-    taken, slowed the whole stage loop (measured, benchmarks/element_kernel.py).
+    taken, slowed the whole stage loop (benchmarks/kernel_variants.py).
     """
     d = description
     params = ParameterLayout(d)
