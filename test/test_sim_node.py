@@ -26,7 +26,7 @@ import numpy as np
 import pytest
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from gearbox_sim_msgs.msg import FaultState, GearboxDescription, SignalChunk
+from gearbox_sim_msgs.msg import FaultState, GearboxDescription, OperatingPoint, SignalChunk
 from rcl_interfaces.msg import Parameter as ParameterMsg
 from rcl_interfaces.msg import ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters, SetParametersAtomically
@@ -103,6 +103,7 @@ class Observer:
         self.executor.add_node(self.node)
         self.chunks: dict[str, list[tuple[float, SignalChunk]]] = {}
         self.faults: list[FaultState] = []
+        self.operating: list[OperatingPoint] = []
 
     def subscribe_chunks(self, topic: str) -> None:
         self.chunks[topic] = []
@@ -113,6 +114,9 @@ class Observer:
 
     def subscribe_faults(self, topic: str = "/gearbox/fault_state") -> None:
         self.node.create_subscription(FaultState, topic, self.faults.append, latched_qos())
+
+    def subscribe_operating(self, topic: str = "/gearbox/operating_point") -> None:
+        self.node.create_subscription(OperatingPoint, topic, self.operating.append, latched_qos())
 
     def spin_until(self, done: Callable[[], bool], timeout: float, what: str) -> None:
         end = time.monotonic() + timeout
@@ -169,6 +173,7 @@ def sim(observer, tmp_path_factory):
     observer.subscribe_chunks("/gearbox/mesh")
     observer.subscribe_chunks("/gearbox/tacho")
     observer.subscribe_faults()
+    observer.subscribe_operating()
     try:
         observer.spin_until(
             lambda: (bool(observer.chunks["/gearbox/accel"]) and bool(observer.faults))
@@ -410,10 +415,20 @@ def test_fault_set_changes_state_and_signal(sim, observer):
     healthy_id = observer.faults[-1].id
     assert observer.faults[-1].spall_length == 0.0
     # an operating change: no new fault state (only a fault change makes one)
+    seen = len(observer.operating)
     ok, reasons = client.set({"load_torque_nm": CONTACT_LOAD_NM})
     assert ok, reasons
-    # 1 s after the set's chunk boundary: the load step's transient has died out
-    index = observer.chunks["/gearbox/accel"][-1][1].first_sample_index + 12 * N
+    # 1.2 s after the sample the load step took effect at (its operating-point
+    # message says which): the step's transient has died out. (Counted from the
+    # last chunk received instead, the window began earlier by however many chunks
+    # the observer lagged, and once, late in a full suite, held the transient.)
+    observer.spin_until(
+        lambda: any(o.load_torque == CONTACT_LOAD_NM for o in observer.operating[seen:]),
+        10.0, "the operating point at the new load",
+    )  # fmt: skip
+    step = next(o for o in observer.operating[seen:] if o.load_torque == CONTACT_LOAD_NM)
+    assert step.effective_sample_index % N == 0
+    index = step.effective_sample_index + 12 * N
     healthy = _accel_after(observer, index, healthy_id, 1.0)
 
     # the paper's spall, atomically (the integers are sent as doubles by the client)
