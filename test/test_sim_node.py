@@ -208,6 +208,25 @@ def _accel_after(observer: Observer, index: int, fault_id: int, seconds: float) 
     ).astype(np.float64)
 
 
+def _settled_after_load_step(observer: Observer, client: NodeClient, load: float) -> int:
+    """Set the load; the first sample 1.2 s after the step took effect (the sample
+    its operating-point message names), when its transient has died out.
+
+    Counted from the last chunk received instead, the window began earlier by
+    however many chunks the observer lagged, and once, late in a full suite, held
+    the transient (a healthy f_r1 envelope line of 5.3e3 against the usual 154)."""
+    seen = len(observer.operating)
+    ok, reasons = client.set({"load_torque_nm": load})
+    assert ok, reasons
+    observer.spin_until(
+        lambda: any(o.load_torque == load for o in observer.operating[seen:]), 10.0,
+        "the operating point at the new load",
+    )  # fmt: skip
+    step = next(o for o in observer.operating[seen:] if o.load_torque == load)
+    assert step.effective_sample_index % N == 0
+    return int(step.effective_sample_index) + 12 * N
+
+
 def _envelope_at_fr1(x: np.ndarray) -> float:
     f, a = envelope_spectrum(x, FS)
     return float(amplitude_at(f, a, F_R1, 1.0))
@@ -415,20 +434,7 @@ def test_fault_set_changes_state_and_signal(sim, observer):
     healthy_id = observer.faults[-1].id
     assert observer.faults[-1].spall_length == 0.0
     # an operating change: no new fault state (only a fault change makes one)
-    seen = len(observer.operating)
-    ok, reasons = client.set({"load_torque_nm": CONTACT_LOAD_NM})
-    assert ok, reasons
-    # 1.2 s after the sample the load step took effect at (its operating-point
-    # message says which): the step's transient has died out. (Counted from the
-    # last chunk received instead, the window began earlier by however many chunks
-    # the observer lagged, and once, late in a full suite, held the transient.)
-    observer.spin_until(
-        lambda: any(o.load_torque == CONTACT_LOAD_NM for o in observer.operating[seen:]),
-        10.0, "the operating point at the new load",
-    )  # fmt: skip
-    step = next(o for o in observer.operating[seen:] if o.load_torque == CONTACT_LOAD_NM)
-    assert step.effective_sample_index % N == 0
-    index = step.effective_sample_index + 12 * N
+    index = _settled_after_load_step(observer, client, CONTACT_LOAD_NM)
     healthy = _accel_after(observer, index, healthy_id, 1.0)
 
     # the paper's spall, atomically (the integers are sent as doubles by the client)
@@ -478,10 +484,7 @@ def test_bearing_defect_set_live_changes_state_and_envelope(sim, observer):
         "bearing_defect = 'cage' is not allowed: allowed values are none, outer, inner, ball"
     )
     before = observer.faults[-1].id
-    ok, reasons = client.set({"load_torque_nm": CONTACT_LOAD_NM})
-    assert ok, reasons
-    # 1 s after the set's chunk boundary: the load step's transient has died out
-    index = observer.chunks["/gearbox/accel"][-1][1].first_sample_index + 12 * N
+    index = _settled_after_load_step(observer, client, CONTACT_LOAD_NM)
     healthy = _accel_after(observer, index, before, 1.0)
     ok, reasons = client.set({"bearing_defect": "outer", "bearing_defect_width_mm": 1.0,
                               "bearing_defect_depth_mm": 0.1})  # fmt: skip
