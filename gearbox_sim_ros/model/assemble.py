@@ -308,7 +308,6 @@ N_PHASES = $N_PHASES
 TRIG_PHASES = $TRIG_PHASES
 N_RAW = $N_RAW
 $MEAN
-$EXACT_CONSTANTS
 GUARD_PERIOD = 8  # output samples between full checks of the divergence guard
 TWO_PI = 2.0 * math.pi
 
@@ -334,7 +333,7 @@ def advance(y, phases, p, tables, ball_cos, ball_sin, exact, dt, down, up, n_sam
     """Advance n_samples output samples with classical RK4 (see model/assemble.py),
     or with Lawson's RK4 where the description solves elements exactly.
 
-    exact: (N_EXACT, 3, 4, 4), every exact block's L, exp(L dt / 2), exp(L dt) on
+    exact: (blocks, 3, 4, 4), every exact block's L, exp(L dt / 2), exp(L dt) on
     its state (housing, resonator: positions, then velocities; numerics.exact_propagators;
     the indices are written out below); empty for none.
 
@@ -627,7 +626,7 @@ def _lawson_source(d: ModelDescription) -> dict[str, str]:
     """
     blocks = d.exact_blocks()
     n = d.layout.n_dof
-    values = {"EXACT_CONSTANTS": f"N_EXACT = {len(blocks)}"}
+    values: dict[str, str] = {}
     start, stage1, stage2, stage3, update = [], [], [], [], []
     for b, (_, _, anchor, pendant) in enumerate(blocks):
         rows = (anchor, pendant, n + anchor, n + pendant)
@@ -763,6 +762,6 @@ def needs_defect_law(description: ModelDescription) -> bool:
     """Whether a bearing of ``description`` has an active defect (its kernel then
     needs the defect law)."""
     return any(
-        b.models_defects and b.parameters()["defect_depth"] > 0.0
+        b.models_defects and b.defect.active
         for b in description.elements_of(BallBearing)
     )

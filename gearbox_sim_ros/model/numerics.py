@@ -162,17 +162,20 @@ def model_rate(omega_max: float, radians_per_step: float) -> float:
     """The integrator's rate (Hz) for a model whose stiffest mode is ``omega_max``
     (rad/s) at the accuracy target ``radians_per_step`` (module docstring); the
     sample rate plays no part."""
-    needed = omega_max / radians_per_step
-    # the small tolerance keeps an exact fit (target chosen for this rate) at its multiple
-    multiple = max(1, math.ceil(needed / MODEL_RATE_QUANTUM * (1.0 - 1e-12)))
-    return multiple * MODEL_RATE_QUANTUM
+    return _whole_quanta(omega_max / radians_per_step)
 
 
 def output_floor(sample_rate: float) -> float:
     """The lowest model rate (a multiple of the quantum) whose own band reaches the
     output filter's stop band, :data:`OUTPUT_FLOOR` times ``sample_rate``."""
-    multiple = math.ceil(OUTPUT_FLOOR * sample_rate / MODEL_RATE_QUANTUM * (1.0 - 1e-12))
-    return max(1, multiple) * MODEL_RATE_QUANTUM
+    return _whole_quanta(OUTPUT_FLOOR * sample_rate)
+
+
+def _whole_quanta(needed: float) -> float:
+    """The lowest whole multiple (at least 1) of :data:`MODEL_RATE_QUANTUM` >= ``needed`` (Hz)."""
+    # the small tolerance keeps an exact fit (target chosen for this rate) at its multiple
+    multiple = max(1, math.ceil(needed / MODEL_RATE_QUANTUM * (1.0 - 1e-12)))
+    return multiple * MODEL_RATE_QUANTUM
 
 
 def _resampling_works(fs: Fraction, rate: Fraction) -> bool:
@@ -238,8 +241,8 @@ def exact_propagators(description: ModelDescription, dt: float) -> np.ndarray:
     blocks = description.exact_blocks()
     out = np.zeros((len(blocks), 3, 4, 4))
     for b, (name, _, anchor, pendant) in enumerate(blocks):
-        element = description.element(name)
-        k, c = element.parameters()["stiffness"], element.parameters()["damping"]
+        values = description.element(name).parameters()
+        k, c = values["stiffness"], values["damping"]
         m_a, m_p = inertias[anchor], inertias[pendant]
         total = m_a + m_p
         mu = m_a * m_p / total

@@ -336,10 +336,7 @@ class GearboxSimulator:
         self._fir, self._fir_centre = resampling.phases, resampling.centres
         self._filter_delay = resampling.delay_steps * self._time_step
         self._profile: OperatingProfile | None = None
-        self._set_config(config)
-        # the kernel without the bearings' defect law while no defect is active
-        # (assemble.generate_source: the same samples, faster); _set_config switches
-        self._kernel: Kernel = kernel_for(self._description, needs_defect_law(self._description))
+        self._set_config(config)  # also picks the kernel
         self._ball_cos, self._ball_sin = Kernel.ball_trig(self._description)
         self._y: np.ndarray  # the integrator state, set by reset()
         self.reset()
@@ -499,13 +496,11 @@ class GearboxSimulator:
             tables[-1] = self._stiffness_models[-1].table(None, faults=faults)
         self._tables = tables
         self._description = drivetrain.describe(config, self._tooth_errors)
-        kernel = getattr(self, "_kernel", None)
-        if kernel is not None:
-            defect_law = needs_defect_law(self._description)
-            if defect_law != kernel.defect_law:
-                # the other kernel of the same topology: same state, same arguments
-                self._kernel = kernel = kernel_for(self._description, defect_law)
-            self._params = kernel.parameter_vector(self._description)
+        # the kernel without the bearings' defect law while no defect is active
+        # (assemble.generate_source: the same samples, faster), else the one with it;
+        # both of a topology take the same state and arguments
+        self._kernel: Kernel = kernel_for(self._description, needs_defect_law(self._description))
+        self._params = self._kernel.parameter_vector(self._description)
         self._table_values = Kernel.tables(self._description)
         # Lawson's scheme: the exact blocks' propagators at this step (empty for RK4)
         self._exact = numerics.exact_propagators(self._description, self._time_step)
