@@ -26,7 +26,6 @@ figures; it asserts nothing.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import statistics
 import sys
 from pathlib import Path
@@ -45,7 +44,7 @@ def main() -> int:
     args = parser.parse_args()
     BeforeSimulator.frozen = _load_frozen()
     config = GearboxConfig()
-    lawson = config.replace(numerics=dataclasses.replace(config.numerics, scheme="lawson"))
+    lawson = config.with_numerics(scheme="lawson")
     sims = {
         "frozen": BeforeSimulator(config),
         "rk4": GearboxSimulator(config),

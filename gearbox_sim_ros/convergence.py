@@ -72,8 +72,7 @@ def cases() -> list[ConvergenceCase]:
 
 def with_radians_per_step(config: GearboxConfig, radians_per_step: float) -> GearboxConfig:
     """``config`` at another accuracy target (its other numerics settings kept)."""
-    numerics = dataclasses.replace(config.numerics, radians_per_step=radians_per_step)
-    return config.replace(numerics=numerics)
+    return config.with_numerics(radians_per_step=radians_per_step)
 
 
 def figures(config: GearboxConfig, case: ConvergenceCase, duration: float) -> dict[str, float]:

@@ -23,7 +23,7 @@ from gearbox_sim_ros.model.drivetrain import describe
 
 
 def _scheme(config: GearboxConfig, scheme: str) -> GearboxConfig:
-    return config.replace(numerics=dataclasses.replace(config.numerics, scheme=scheme))
+    return config.with_numerics(scheme=scheme)
 
 
 def _quiet(config: GearboxConfig, sample_rate: float | None = None) -> GearboxConfig:

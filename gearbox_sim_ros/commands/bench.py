@@ -21,7 +21,6 @@ peak; ``--ideal`` on the paper's perfect gearbox).
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import json
 import os
 import statistics
@@ -75,7 +74,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def _with_scheme(config: GearboxConfig, args: argparse.Namespace) -> GearboxConfig:
     if args.scheme is None:
         return config
-    return config.replace(numerics=dataclasses.replace(config.numerics, scheme=args.scheme))
+    return config.with_numerics(scheme=args.scheme)
 
 
 def real_time_factor(config: GearboxConfig, duration: float) -> float:

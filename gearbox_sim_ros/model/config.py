@@ -532,6 +532,9 @@ class GearboxConfig:
             self.fault, bearing=dataclasses.replace(self.fault.bearing, **values)
         )
         return self.replace(fault=fault)
+    def with_numerics(self, **values: Any) -> GearboxConfig:
+        return self.replace(numerics=dataclasses.replace(self.numerics, **values))
+
     def with_manufacturing(self, **values: Any) -> GearboxConfig:
         return self.replace(
             manufacturing=dataclasses.replace(self.manufacturing, **values)
