@@ -403,6 +403,14 @@ def test_cli_set_rejects_with_reason_and_summary_shows_the_topics(sim):
     assert float(last["diagnostics"]["real_time_factor"]) > 0.5
 
 
+def test_cli_summary_without_a_node_names_the_topics_it_waited_for(sim):
+    # the window opens with the first chunk; with none, --timeout ends the wait
+    out = _run_cli("--timeout", "1.5", "summary", "--duration", "1", "--namespace", "/absent")
+    assert out.returncode == 1, out
+    assert "/absent/gearbox/accel" in out.stderr and "--timeout 1.5 s" in out.stderr, out.stderr
+    assert out.stdout == "", out.stdout
+
+
 def test_diagnostics_report_rate_lateness_and_fault(sim, observer):
     got: list[DiagnosticArray] = []
     sub = observer.node.create_subscription(DiagnosticArray, "/diagnostics", got.append, 10)

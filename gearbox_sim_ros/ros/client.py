@@ -455,6 +455,14 @@ def _cmd_record(client: NodeClient, args: argparse.Namespace) -> int:
 
 def _cmd_summary(node: Node, args: argparse.Namespace) -> int:
     monitor = TopicMonitor(node, args.namespace)
+    # The window opens with the first chunk, not at launch: discovery takes up to a
+    # few seconds on a busy machine and would otherwise eat a short --duration.
+    wait = args.timeout if args.duration > 0 else math.inf  # unbounded: wait for the node
+    _spin_for(node, wait, lambda: any(s.messages for s in monitor.stats.values()))
+    if not any(s.messages for s in monitor.stats.values()):
+        print(f"gearbox-ros summary: no chunk on {', '.join(monitor.topics.values())} "
+              f"within --timeout {args.timeout:g} s", file=sys.stderr)  # fmt: skip
+        return 1
     end = time.monotonic() + args.duration if args.duration > 0 else math.inf
     received = False
     while time.monotonic() < end:
@@ -522,7 +530,10 @@ def build_parser() -> argparse.ArgumentParser:
         description="Talk to a running gearbox_sim node (what ros2 param/topic would do).",
     )
     parser.add_argument("--node", default=DEFAULT_NODE, help="simulator node (default %(default)s)")
-    parser.add_argument("--timeout", type=float, default=10.0, help="service timeout (s)")
+    parser.add_argument(
+        "--timeout", type=float, default=10.0,
+        help="service timeout; summary --duration N: wait for a chunk (s)",
+    )  # fmt: skip
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("set", help="set parameters atomically: NAME=VALUE ...")
     p.add_argument("assignments", nargs="+", metavar="NAME=VALUE")
@@ -538,7 +549,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--split-size-bytes", type=int, default=0, help="bytes per bag file")
     for name, text in (("summary", "live summary: rates, RMS per channel, fault"),):
         p = sub.add_parser(name, help=text)
-        p.add_argument("--duration", type=float, default=0.0, help="s (0 = until Ctrl-C)")
+        p.add_argument("--duration", type=float, default=0.0,
+                       help="s from the first chunk (0 = until Ctrl-C)")  # fmt: skip
         p.add_argument("--interval", type=float, default=1.0, help="s between summaries")
         p.add_argument("--json", action="store_true", help="one JSON object per summary")
         p.add_argument("--namespace", default="", help="namespace of the node's topics")
