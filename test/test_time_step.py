@@ -12,7 +12,10 @@ from scipy import signal
 from gearbox_sim_ros.model import ConfigError, GearboxConfig, GearboxSimulator, numerics
 from gearbox_sim_ros.model.config import NumericsConfig, SupportConfig
 from gearbox_sim_ros.model.drivetrain import describe_config
-from gearbox_sim_ros.model.simulator import design_decimation_filter
+from gearbox_sim_ros.model.simulator import (
+    design_decimation_filter,
+    resampling_prototype_length,
+)
 
 PAPER_SPALL = {"length": 2e-3, "width": 20e-3, "depth": 1e-3}
 
@@ -122,7 +125,8 @@ def test_the_output_is_the_model_rate_signal_resampled_by_scipy_upfirdn(sample_r
     sim = GearboxSimulator(_at_rate(config, sample_rate), warmup=0.0)
     ours = sim.run(0.05).accel
     up, down = sim.sampling.up, sim.sampling.down
-    prototype = design_decimation_filter(max(up, down)) * up
+    length, _ = resampling_prototype_length(up, down)
+    prototype = design_decimation_filter(max(up, down), length) * up
     # output m is taken after floor((m + 1) down / up) steps: one step later than
     # upfirdn's sample m, whose first input is the model's sample 0
     delayed = np.vstack([np.zeros((1, raw.shape[1])), raw])
@@ -220,3 +224,43 @@ def test_halving_the_accuracy_target_halves_the_step():
     sim = GearboxSimulator(config, warmup=0.0)
     assert sim.steps_per_sample == 4
     assert sim.time_step == 1.0 / (4 * 51200.0)
+
+
+@pytest.mark.parametrize(
+    "sample_rate, radians_per_step, scheme",
+    [(51200.0, None, "rk4"), (51200.0, 0.3, "rk4"), (51200.0, None, "lawson"),
+     (32000.0, None, "rk4"), (25600.0, None, "rk4"), (204800.0, None, "rk4")],
+)  # fmt: skip
+def test_filter_delay_is_the_delay_of_the_published_signal(
+    sample_rate, radians_per_step, scheme
+):
+    """Output sample m shows the model at m / fs - filter_delay: measured on the
+    pinion angle (the tacho's cosine and sine through the same filter as every
+    channel) against the angle reached in the states, at constant speed. A whole
+    number of samples, 13 at 51.2 kHz whatever the step, where the integrator
+    decimates (with the shortest filter it was 27 steps by the simulator's account
+    and 26 in fact at the default step, 387.5 at a sixteenth of it: a step off, and
+    different between steps)."""
+    config = _at_rate(GearboxConfig().with_numerics(scheme=scheme), sample_rate)
+    if radians_per_step is not None:
+        config = config.with_numerics(radians_per_step=radians_per_step)
+    sim = GearboxSimulator(config, warmup=0.0)
+    chunk = sim.run(0.1, record_states=True)
+    fs = chunk.sample_rate
+    up, down = sim.sampling.up, sim.sampling.down
+    m = np.arange(chunk.n_samples)
+    # sample m's state is the integrator's once it has taken floor((m + 1) down / up) steps
+    state_time = ((m + 1) * down // up) * sim.time_step
+    layout = sim.description.layout
+    reached = np.unwrap(chunk.phases[:, 0] + chunk.states[:, layout.index("pinion", "rotation")])
+    late = slice(200, None)  # past the filter's first fill
+    shown = np.unwrap(chunk.pinion_angle[late])
+    reached = reached[late]
+    shown += 2 * math.pi * np.round((reached[0] - shown[0]) / (2 * math.pi))
+    omega = (reached[-1] - reached[0]) / (state_time[-1] - state_time[200])
+    delay = np.mean(reached - shown) / omega - np.mean(state_time[late] - m[late] / fs)
+    assert delay == pytest.approx(sim.filter_delay, abs=0.02 * sim.time_step)
+    if sim.sampling.up == 1:
+        assert sim.filter_delay * fs == pytest.approx(round(sim.filter_delay * fs), abs=1e-9)
+    if sample_rate == 51200.0:
+        assert sim.filter_delay * fs == pytest.approx(13.0, abs=1e-9)

@@ -183,17 +183,33 @@ class SimulationChunk:
         return named
 
 
-def design_decimation_filter(steps_per_sample: int) -> np.ndarray:
+def decimation_filter_length(steps_per_sample: int) -> int:
+    """Kaiser's shortest odd length of :func:`design_decimation_filter` (taps)."""
+    if steps_per_sample == 1:
+        return 1
+    width = 0.2 / (0.5 * steps_per_sample)  # of the internal Nyquist frequency
+    # Kaiser's formulas land ~1 dB short of the asked attenuation: ask 3 dB more
+    attenuation = FIR_STOPBAND_DB + 3.0
+    return int(math.ceil((attenuation - 7.95) / 2.285 / (np.pi * width) + 1)) | 1
+
+
+def design_decimation_filter(steps_per_sample: int, n_taps: int | None = None) -> np.ndarray:
     """Linear-phase low-pass FIR for decimating by ``steps_per_sample``.
 
     Pass band to 0.4 of the output rate, stop band from 0.6 of it with at least
     :data:`FIR_STOPBAND_DB` attenuation (scipy's Kaiser-window design); odd
-    length so its delay is a whole number of integrator steps. For a factor
-    ``f`` it is also the prototype of a rational resampler whose larger factor
-    is ``f`` (:func:`design_resampling_filter`).
+    length so its delay is a whole number of integrator steps: the shortest
+    (:func:`decimation_filter_length`) unless ``n_taps`` (odd, not shorter) asks
+    for more, which only narrows the transition band. For a factor ``f`` it is
+    also the prototype of a rational resampler whose larger factor is ``f``
+    (:func:`design_resampling_filter`).
     """
+    shortest = decimation_filter_length(steps_per_sample)
+    n_taps = shortest if n_taps is None else n_taps
+    if n_taps % 2 == 0 or n_taps < shortest:
+        raise ValueError(f"n_taps = {n_taps}: must be odd and at least {shortest}")
     if steps_per_sample == 1:
-        return np.ones(1)
+        return np.ones(1) if n_taps == 1 else np.eye(1, n_taps, (n_taps - 1) // 2)[0]
     # Written out with numpy (its own I0, numpy.i0) rather than scipy.signal.firwin and
     # scipy.special.i0, whose imports cost more than the rest of a start-up; the taps
     # equal scipy.signal's to the last bit or two (numpy's I0 rounds its exp differently
@@ -202,11 +218,8 @@ def design_decimation_filter(steps_per_sample: int) -> np.ndarray:
     i0 = np.i0
 
     nyquist_internal = 0.5 * steps_per_sample  # in units of the output rate
-    width = 0.2 / nyquist_internal
-    # Kaiser's formulas land ~1 dB short of the asked attenuation: ask 3 dB more
     attenuation = FIR_STOPBAND_DB + 3.0
     beta = 0.1102 * (attenuation - 8.7)  # attenuation > 50 dB
-    n_taps = int(math.ceil((attenuation - 7.95) / 2.285 / (np.pi * width) + 1)) | 1
     cutoff = 0.5 / nyquist_internal  # of the internal Nyquist frequency
     m = np.arange(0, n_taps, dtype=np.float64) - 0.5 * (n_taps - 1)
     h = cutoff * np.sinc(cutoff * m)
@@ -221,7 +234,37 @@ class ResamplingFilter(NamedTuple):
 
     phases: np.ndarray  # (up, L): phase r's taps, oldest input first
     centres: np.ndarray  # (up,) int64: index in the L nearest the filter's centre
-    delay_steps: float  # the prototype's delay, in integrator steps
+    delay_samples: float  # output sample m shows the signal of output time m - this
+
+
+def resampling_prototype_length(up: int, down: int) -> tuple[int, float]:
+    """``(taps, delay)`` of the resampler's prototype, the delay in output samples:
+    output sample ``m`` shows the model's signal at output time ``m - delay``.
+
+    Output sample ``m`` is taken once the integrator has reached ``(m + 1) down / up``
+    steps, and the newest entry of the filter's history is the raw channels at the
+    start of the last step; a prototype centred ``c`` of its samples (``c / up``
+    steps) before the output thus shows the signal of ``c / up + 1 - down / up``
+    steps before ``m / fs``, ``delay = (c + up - down) / down`` samples.
+
+    A decimation (``up = 1``) gets a prototype lengthened from
+    :func:`decimation_filter_length` until that is a whole number ``D`` of samples,
+    ``c = (D + 1) down - 1``; ``D`` then hardly depends on the step (13 at 51.2 kHz for
+    2 to 32 steps per sample), so runs at different steps line up sample for sample,
+    as the convergence comparisons need: with the shortest filter the delay moved
+    by 1.7 steps between the default step and a sixteenth of it, which put 1.8 m/s^2
+    of time shift into the comparison of a 3.9 m/s^2 RMS signal. A rational
+    resampler keeps the shortest prototype and its fractional delay: lengthening
+    it moves where the 80 dB side lobes fall on the images that the polyphase
+    rows fold back, which moved bands 81 dB down at 44.1 and 48 kHz by 1.3-1.7 %
+    (test_time_step.py's spectra).
+    """
+    length = decimation_filter_length(max(up, down))
+    if up == 1 and down > 1:
+        whole = -(-((length - 1) // 2 + 1) // down) - 1
+        length = 2 * ((whole + 1) * down - 1) + 1
+    centre = (length - 1) // 2
+    return length, (centre + up - down) / down
 
 
 def design_resampling_filter(up: int, down: int) -> ResamplingFilter:
@@ -229,17 +272,19 @@ def design_resampling_filter(up: int, down: int) -> ResamplingFilter:
 
     The prototype is :func:`design_decimation_filter` for ``max(up, down)`` at
     ``up`` times the integrator's rate (pass band to 0.4 of the lower of the
-    two rates, stop band from 0.6 of it). Of the returned filter,
+    two rates, stop band from 0.6 of it), of the length of
+    :func:`resampling_prototype_length`. Of the returned filter,
     ``phases[r]`` (``up`` rows of ``L`` taps, oldest input first) weights the
     last ``L`` integrator samples for an output that falls ``r / up`` of a step
     after the newest, each row scaled to unit gain at 0 Hz (so a constant stays
     exactly constant); ``centres[r]`` is the index in those ``L`` nearest the
     filter's centre. For ``up = 1`` the one row is the decimation filter itself.
     """
-    prototype = design_decimation_filter(max(up, down))
+    length, delay = resampling_prototype_length(up, down)
+    prototype = design_decimation_filter(max(up, down), length)
     if up == 1:
         half = (len(prototype) - 1) // 2
-        return ResamplingFilter(prototype[None, :].copy(), np.array([half]), float(half))
+        return ResamplingFilter(prototype[None, :].copy(), np.array([half]), delay)
     n_taps = -(-len(prototype) // up)
     padded = np.zeros(n_taps * up)
     padded[: len(prototype)] = prototype
@@ -250,9 +295,7 @@ def design_resampling_filter(up: int, down: int) -> ResamplingFilter:
     # centre (N - 1) / 2 prototype samples before it
     centre = (len(prototype) - 1) / 2.0
     centres = n_taps - 1 - np.rint((centre - np.arange(up)) / up).astype(np.int64)
-    return ResamplingFilter(
-        np.ascontiguousarray(phases), np.clip(centres, 0, n_taps - 1), centre / up
-    )
+    return ResamplingFilter(np.ascontiguousarray(phases), np.clip(centres, 0, n_taps - 1), delay)
 
 
 @dataclass
@@ -334,7 +377,7 @@ class GearboxSimulator:
         self._time_step = self._sampling.time_step
         resampling = design_resampling_filter(self._sampling.up, self._sampling.down)
         self._fir, self._fir_centre = resampling.phases, resampling.centres
-        self._filter_delay = resampling.delay_steps * self._time_step
+        self._filter_delay = resampling.delay_samples / config.signal.sample_rate
         self._profile: OperatingProfile | None = None
         self._set_config(config)  # also picks the kernel
         self._ball_cos, self._ball_sin = Kernel.ball_trig(self._description)
@@ -393,7 +436,9 @@ class GearboxSimulator:
 
     @property
     def filter_delay(self) -> float:
-        """Delay of the anti-alias filter, the same on every channel (s)."""
+        """Delay of the anti-alias filter, the same on every channel (s): output
+        sample ``m`` shows the model at ``m / fs - filter_delay``; a whole number of
+        samples, nearly independent of the step (:func:`resampling_prototype_length`)."""
         return self._filter_delay
 
     @property
