@@ -11,6 +11,7 @@ the per-gearbox summary.
 from __future__ import annotations
 
 import json
+import os
 import signal
 import subprocess
 import sys
@@ -24,7 +25,7 @@ from mcap.reader import make_reader
 from test_sim_node import PARAMS, Observer, stop_node  # noqa: I001 - the shared node helpers
 
 from gearbox_sim_ros.ros.environment import ros_environment
-from gearbox_sim_ros.ros.fleet import fleet_seeds
+from gearbox_sim_ros.ros.fleet import fleet_seeds, kernel_slots
 from gearbox_sim_ros.ros.qos import latched_qos
 
 FLEET_EXE = Path(sys.executable).parent / "gearbox_fleet"
@@ -59,6 +60,13 @@ def test_fleet_seeds_follow_the_files(tmp_path):
     names = ["/gearbox_00", "/gearbox_01", "/gearbox_02"]
     assert fleet_seeds([str(common), str(own)], names) == [10, 11, None]
     assert fleet_seeds([], names) == [0, 1, 2]
+
+
+def test_the_fleet_runs_as_many_kernels_at_once_as_it_has_cores():
+    slots = kernel_slots()
+    cores = len(os.sched_getaffinity(0))
+    assert all(slots.acquire(blocking=False) for _ in range(cores))
+    assert not slots.acquire(blocking=False)
 
 
 def test_fleet_rejects_a_bad_count():

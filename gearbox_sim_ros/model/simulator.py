@@ -30,6 +30,7 @@ import copy
 import dataclasses
 import json
 import math
+from contextlib import AbstractContextManager, nullcontext
 from dataclasses import dataclass
 from pathlib import Path
 from typing import NamedTuple
@@ -362,6 +363,11 @@ class GearboxSimulator:
         tooth_errors: ToothErrors | None = None,
     ) -> None:  # fmt: skip
         validate(config)
+        #: held around every call of the compiled kernel while it advances the run
+        #: (the kernel runs without the GIL); a fleet gives its gearboxes one
+        #: semaphore with a slot per core (ros/fleet.py), so no more kernels run at
+        #: once than there are cores to run them
+        self.kernel_slots: AbstractContextManager = nullcontext()
         self._initial_config = config
         self._initial_tooth_errors = tooth_errors
         self._tooth_errors = tooth_errors
@@ -996,13 +1002,14 @@ class GearboxSimulator:
         saved = (self._y.copy(), self._phases.copy(), self._history.copy(),
                  self._history_pos.copy())  # fmt: skip
         speed, load = self._profile_factors(self._sample_index, n_samples)
-        bad = k.module.advance(
-            self._y, self._phases, self._params, self._table_values,
-            self._ball_cos, self._ball_sin, self._exact, self._time_step, self._sampling.down,
-            self._sampling.up, n_samples, self._fir, self._fir_centre, self._history,
-            self._history_pos, out, states,
-            numerics.DISPLACEMENT_BOUND, speed, load,
-        )  # fmt: skip
+        with self.kernel_slots:
+            bad = k.module.advance(
+                self._y, self._phases, self._params, self._table_values,
+                self._ball_cos, self._ball_sin, self._exact, self._time_step,
+                self._sampling.down, self._sampling.up, n_samples, self._fir,
+                self._fir_centre, self._history, self._history_pos, out, states,
+                numerics.DISPLACEMENT_BOUND, speed, load,
+            )  # fmt: skip
         if bad >= 0:
             reason = self._divergence_reason(self._y)
             # back to the start of this chunk, as if it had not been asked for

@@ -57,6 +57,21 @@ SWITCH_INTERVAL = 0.001
 #: of chunks: 10 min, longer than the 5 min fleet benchmark, yet the per-second
 #: percentile over the window stays cheap (6000 values per gearbox)
 SUMMARY_WINDOW = 600.0
+#: the executor's longest wait (s). It serves the nodes' services and parameter
+#: requests the moment they come; the timeout only sets how often it wakes for
+#: nothing, and each wake rebuilds its wait set over every node's entities in
+#: Python, holding the GIL (~5 ms with 16 gearboxes: at the 0.1 s of a single node,
+#: ~4 % of a core during which no gearbox thread could run). It spins in a thread
+#: of its own, so a stop signal (handled by the main thread) is not left waiting.
+SPIN_TIMEOUT = 1.0
+
+
+def kernel_slots() -> threading.BoundedSemaphore:
+    """One slot per core this process may run on, held by a gearbox while its kernel
+    runs. Without it, 16 gearboxes whose chunks fall due together put 16 compute-bound
+    threads on 2 cores, and the one holding the GIL (publishing) got a sixteenth of a
+    core's time slices while every other gearbox waited for it (benchmarks/fleet.py)."""
+    return threading.BoundedSemaphore(max(1, len(os.sched_getaffinity(0))))
 
 
 def namespaces(count: int, prefix: str) -> list[str]:
@@ -131,6 +146,16 @@ def _cpu_seconds() -> float:
     return times.user + times.system
 
 
+def _spin(
+    executor: SingleThreadedExecutor, nodes: Sequence[GearboxSimNode], stop: threading.Event
+) -> None:
+    """The executor's thread: services and parameters until ``stop`` or a node fails."""
+    while not stop.is_set():
+        executor.spin_once(timeout_sec=SPIN_TIMEOUT)
+        if any(node.failed for node in nodes):
+            stop.set()
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point ``gearbox_fleet``: run until SIGINT or SIGTERM, then exit 0."""
     stop = threading.Event()
@@ -155,13 +180,14 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     nodes: list[GearboxSimNode] = []
     executor = SingleThreadedExecutor()
+    slots = kernel_slots()
     started = time.monotonic()
     cpu0 = _cpu_seconds()
     try:
         for namespace, seed in zip(names, seeds, strict=True):
             overrides = [] if seed is None else [Parameter("seed", Parameter.Type.INTEGER, seed)]
             node = GearboxSimNode(
-                interrupted=stop, stats_window=SUMMARY_WINDOW,
+                interrupted=stop, stats_window=SUMMARY_WINDOW, kernel_slots=slots,
                 namespace=namespace, parameter_overrides=overrides,
             )  # fmt: skip
             if own.count > 1 and float(node.get_parameter("rate_factor").value) != 1.0:
@@ -196,10 +222,17 @@ def main(argv: list[str] | None = None) -> int:
     sys.setswitchinterval(SWITCH_INTERVAL)
     print(f"gearbox_fleet: {len(nodes)} gearboxes running: {', '.join(names[: len(nodes)])}",
           file=sys.stderr, flush=True)  # fmt: skip
+    spinner = threading.Thread(
+        target=_spin, args=(executor, nodes, stop), name="gearbox_fleet_executor", daemon=True
+    )
+    spinner.start()
     try:
-        while not stop.is_set() and not any(node.failed for node in nodes):
-            executor.spin_once(timeout_sec=0.1)
+        while not stop.wait(1.0):  # the main thread runs the signal handlers meanwhile
+            pass
     finally:
+        stop.set()
+        executor.wake()  # out of its wait now, not at its timeout
+        spinner.join(timeout=10.0)
         for node in nodes:
             node.stop()
         summary = {

@@ -32,6 +32,7 @@ import threading
 import time
 import traceback
 from collections.abc import Sequence
+from contextlib import AbstractContextManager
 from datetime import datetime
 from typing import Any
 
@@ -121,9 +122,11 @@ class GearboxSimNode(Node):
         self,
         interrupted: threading.Event | None = None,
         stats_window: float = 60.0,
+        kernel_slots: AbstractContextManager | None = None,
         **kwargs: Any,
     ) -> None:
-        # stats_window: s of chunks the lateness percentiles cover (the fleet: the whole run)
+        # stats_window: s of chunks the lateness percentiles cover (the fleet: the whole run);
+        # kernel_slots: held around each kernel call (the fleet's semaphore, GearboxSimulator)
         super().__init__(NODE_NAME, **kwargs)
         # lock order: _lock (session, schedule, outbox) before the recording's lock, never
         # the reverse; _lock is re-entrant because a parameter set may start a recording
@@ -159,6 +162,8 @@ class GearboxSimNode(Node):
         self._diag_period = float(node_values["diagnostics_period"])
         # built first (~2 s with a warm numba cache): sample 0 is "now" only after that
         simulator = GearboxSimulator(config, warmup=options.warmup)
+        if kernel_slots is not None:
+            simulator.kernel_slots = kernel_slots
         self._schedule = Schedule(
             simulator.sample_rate,
             max(1, round(options.chunk_duration * simulator.sample_rate)),
