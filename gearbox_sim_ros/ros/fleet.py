@@ -181,6 +181,7 @@ def main(argv: list[str] | None = None) -> int:
     nodes: list[GearboxSimNode] = []
     executor = SingleThreadedExecutor()
     slots = kernel_slots()
+    gc.disable()  # no full collection while the gearboxes start (frozen below)
     started = time.monotonic()
     cpu0 = _cpu_seconds()
     try:
@@ -217,8 +218,10 @@ def main(argv: list[str] | None = None) -> int:
     # lives until exit. Left to the cyclic collector, a full collection walks all of it
     # (~30 ms alone, more with N nodes) while every gearbox thread waits for the GIL:
     # the rare 100-175 ms stalls that made chunks late (benchmarks/fleet.py, README).
-    gc.collect()
+    # Frozen without a collection first: the first gearboxes already run, and that one
+    # collection made their chunks 35-50 ms late; what start-up left as garbage stays.
     gc.freeze()
+    gc.enable()
     sys.setswitchinterval(SWITCH_INTERVAL)
     print(f"gearbox_fleet: {len(nodes)} gearboxes running: {', '.join(names[: len(nodes)])}",
           file=sys.stderr, flush=True)  # fmt: skip
