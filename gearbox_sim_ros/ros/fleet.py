@@ -68,9 +68,11 @@ SPIN_TIMEOUT = 1.0
 
 def kernel_slots() -> threading.BoundedSemaphore:
     """One slot per core this process may run on, held by a gearbox while its kernel
-    runs. Without it, 16 gearboxes whose chunks fall due together put 16 compute-bound
-    threads on 2 cores, and the one holding the GIL (publishing) got a sixteenth of a
-    core's time slices while every other gearbox waited for it (benchmarks/fleet.py)."""
+    runs: 16 gearboxes could otherwise put 16 compute-bound threads on 2 cores, among
+    which the thread holding the GIL (publishing, while every other gearbox waits for
+    it) has to wait for its time slices. With the executor's longer timeout, 16
+    gearboxes for 5 min went from 49 to 13-32 late chunks (benchmarks/fleet.py,
+    README); the share of each change is within the runs' spread."""
     return threading.BoundedSemaphore(max(1, len(os.sched_getaffinity(0))))
 
 
