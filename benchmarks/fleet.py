@@ -5,6 +5,7 @@ Run (after ``bash scripts/setup.sh``)::
     source scripts/env.sh
     python benchmarks/fleet.py --count 16 --duration 300     # issue 14: 16 for 5 minutes
     python benchmarks/fleet.py --count 4 --duration 30       # a quick look
+    python benchmarks/fleet.py --count 16 --set preview_rate=0.0   # without gearbox/preview
 
 Starts ``gearbox_fleet --count N`` with the default parameter file (the
 paper's gearbox, healthy, real time, 0.1 s chunks), lets it run
@@ -30,6 +31,8 @@ import tempfile
 import time
 from pathlib import Path
 
+import yaml
+
 REPO = Path(__file__).resolve().parents[1]
 PARAMS = REPO / "config" / "gearbox_sim_node.yaml"
 FLEET = Path(sys.executable).parent / "gearbox_fleet"
@@ -46,16 +49,31 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--count", type=int, default=16)
     parser.add_argument("--duration", type=float, default=300.0, help="s after start-up")
+    parser.add_argument(
+        "--set", action="append", default=[], metavar="NAME=VALUE",
+        help="a parameter for every gearbox on top of the default file (repeatable), "
+        "e.g. preview_rate=0.0",
+    )  # fmt: skip
     args = parser.parse_args()
     os.environ.setdefault("ROS_DOMAIN_ID", "27")
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     with tempfile.TemporaryDirectory(prefix="bench_fleet_") as tmp:
         summary_path = Path(tmp) / "summary.json"
+        extra: list[str] = []
+        if args.set:
+            overrides = {}
+            for item in args.set:
+                name, _, text = item.partition("=")
+                overrides[name] = yaml.safe_load(text)
+            extra_path = Path(tmp) / "overrides.yaml"
+            extra_path.write_text(yaml.safe_dump({"/**": {"ros__parameters": overrides}}))
+            extra = ["--params-file", str(extra_path)]
+            print(f"every gearbox also: {overrides}")
         load_start = os.getloadavg()
         launched = time.monotonic()
         proc = subprocess.Popen(
             [str(FLEET), "--count", str(args.count), "--summary", str(summary_path),
-             "--ros-args", "--params-file", str(PARAMS)],
+             "--ros-args", "--params-file", str(PARAMS), *extra],
             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
         )  # fmt: skip
         assert proc.stderr is not None
