@@ -75,6 +75,8 @@ MESH_UNITS = ("N", "N/m", "m")
 #: at 32 kHz from what folds onto them), but it also uncovers what the default
 #: step does not resolve near 20 kHz (README, Numerics): that waits for issue 14
 FIR_STOPBAND_DB = 80.0
+#: what the Kaiser design is asked for: its formulas land ~1 dB short, so 3 dB more
+_KAISER_ATTENUATION_DB = FIR_STOPBAND_DB + 3.0
 
 
 class SimulationError(RuntimeError):
@@ -189,9 +191,7 @@ def decimation_filter_length(steps_per_sample: int) -> int:
     if steps_per_sample == 1:
         return 1
     width = 0.2 / (0.5 * steps_per_sample)  # of the internal Nyquist frequency
-    # Kaiser's formulas land ~1 dB short of the asked attenuation: ask 3 dB more
-    attenuation = FIR_STOPBAND_DB + 3.0
-    return int(math.ceil((attenuation - 7.95) / 2.285 / (np.pi * width) + 1)) | 1
+    return int(math.ceil((_KAISER_ATTENUATION_DB - 7.95) / 2.285 / (np.pi * width) + 1)) | 1
 
 
 def design_decimation_filter(steps_per_sample: int, n_taps: int | None = None) -> np.ndarray:
@@ -219,8 +219,7 @@ def design_decimation_filter(steps_per_sample: int, n_taps: int | None = None) -
     i0 = np.i0
 
     nyquist_internal = 0.5 * steps_per_sample  # in units of the output rate
-    attenuation = FIR_STOPBAND_DB + 3.0
-    beta = 0.1102 * (attenuation - 8.7)  # attenuation > 50 dB
+    beta = 0.1102 * (_KAISER_ATTENUATION_DB - 8.7)  # attenuation > 50 dB
     cutoff = 0.5 / nyquist_internal  # of the internal Nyquist frequency
     m = np.arange(0, n_taps, dtype=np.float64) - 0.5 * (n_taps - 1)
     h = cutoff * np.sinc(cutoff * m)
