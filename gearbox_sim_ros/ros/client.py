@@ -457,9 +457,12 @@ def _cmd_summary(node: Node, args: argparse.Namespace) -> int:
     monitor = TopicMonitor(node, args.namespace)
     # The window opens with the first chunk, not at launch: discovery takes up to a
     # few seconds on a busy machine and would otherwise eat a short --duration.
+    def any_chunk() -> bool:
+        return any(s.messages for s in monitor.stats.values())
+
     wait = args.timeout if args.duration > 0 else math.inf  # unbounded: wait for the node
-    _spin_for(node, wait, lambda: any(s.messages for s in monitor.stats.values()))
-    if not any(s.messages for s in monitor.stats.values()):
+    _spin_for(node, wait, any_chunk)
+    if not any_chunk():
         print(f"gearbox-ros summary: no chunk on {', '.join(monitor.topics.values())} "
               f"within --timeout {args.timeout:g} s", file=sys.stderr)  # fmt: skip
         return 1
