@@ -33,7 +33,8 @@ from gearbox_sim_ros.model.assemble import kernel_for
 def run(sim: GearboxSimulator, defect_law: bool, seconds: float) -> tuple[float, np.ndarray]:
     """CPU s per simulated s on the given kernel, from a copy of the same start."""
     start = sim.checkpoint()
-    sim._kernel = kernel_for(sim.description, defect_law)  # the benchmark's one liberty
+    # the benchmark's one liberty
+    sim._kernel = kernel_for(sim.description, defect_law, sim.config.numerics.event_substeps)
     n = round(0.1 * sim.sample_rate)
     chunks = max(1, round(seconds / 0.1))
     t0 = time.process_time()

@@ -202,7 +202,7 @@ def test_defect_changes_between_chunks_without_recompiling():
     chunk = sim.advance(512)
     with_law = sim.kernel_path
     assert with_law != healthy
-    assert with_law == kernel_for(sim.description, defect_law=True).path
+    assert with_law == kernel_for(sim.description, True, sim.config.numerics.event_substeps).path
     assert sim.config.fault.bearing.kind == "inner"
     assert np.all(np.isfinite(chunk.accel))
     sim.update(bearing=_defect("outer").fault.bearing)

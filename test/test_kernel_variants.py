@@ -23,7 +23,7 @@ SPALL = {"length": 2e-3, "width": 20e-3, "depth": 1e-3}
 
 def _forced(sim: GearboxSimulator, defect_law: bool) -> None:
     """Run ``sim`` on the given kernel of its topology from now on (for the test)."""
-    sim._kernel = kernel_for(sim.description, defect_law)
+    sim._kernel = kernel_for(sim.description, defect_law, sim.config.numerics.event_substeps)
 
 
 @pytest.mark.parametrize(

@@ -61,10 +61,10 @@ def test_an_element_that_is_not_a_pendant_spring_is_refused():
 @pytest.mark.parametrize("dt", [1 / 76800, 1 / 51200, 1e-4])
 def test_propagators_are_the_exponential_of_the_blocks_operator(dt):
     d = describe(LAWSON)
-    blocks = numerics.exact_propagators(d, dt)
-    assert blocks.shape == (4, 3, 4, 4)
-    for operator, e_half, e_full in blocks:
-        for mine, t in ((e_half, 0.5 * dt), (e_full, dt)):
+    blocks = numerics.exact_propagators(d, dt, substeps=3)
+    assert blocks.shape == (4, 5, 4, 4)
+    for operator, e_half, e_full, sub_half, sub_full in blocks:
+        for mine, t in ((e_half, 0.5 * dt), (e_full, dt), (sub_half, dt / 6), (sub_full, dt / 3)):
             reference = expm(operator * t)
             scale = np.abs(reference).max(axis=1, keepdims=True)  # per row: units differ
             np.testing.assert_allclose(mine / scale, reference / scale, rtol=0, atol=1e-11)

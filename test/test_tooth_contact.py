@@ -129,7 +129,7 @@ def test_partial_width_spall_carries_load_on_the_rest_of_the_face_by_the_line_co
         hertz *= approach_per_force(s, b - w) / approach_per_force(s, b)
         delta = 1e-5
         angle = x * 2 * np.pi / Z1  # pinion tooth 0, pair j = 0, gear tooth 0
-        f, k, tooth, _ = mesh_pair(0, delta, 0.0, angle, angle * Z1 / Z2, *tables, float(Z1),
+        f, k, tooth, _, _ = mesh_pair(0, delta, 0.0, angle, angle * Z1 / Z2, *tables, float(Z1),
                                 float(Z2), float(POINTS_PER_PERIOD),
                                 0.0, 0.0)  # fmt: skip
         assert tooth == 0

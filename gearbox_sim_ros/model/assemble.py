@@ -21,6 +21,10 @@ and without it for runs whose bearings are all healthy (the same samples,
 faster; :func:`generate_source`). Lawson's scheme (``ModelDescription.exact``,
 :mod:`.numerics`) adds its lines to the stepper (:func:`_lawson_source`).
 
+Contact events (``numerics.event_substeps``): a step in which an element's
+contact opens or closes is taken again in sub-steps (see :data:`_STEPPER`);
+the steps without one are the plain scheme's, bit for bit.
+
 Parameter vector: the phase speeds, the inverse inertias in state order,
 gravity, the operating point of the moment (:data:`OPERATING`: speed factor,
 its rate, load factor; 1, 0, 1 in the vector, written by ``advance`` from the
@@ -143,6 +147,7 @@ class _Writer:
         self.mean_channels: set[str] = set()
         self.guards: list[tuple[str, str, bool]] = []
         self.watched: list[int] = []
+        self.events: list[str] = []
         self.phase_values: set[int] = set()
         self.trig_phases: set[int] = set()
         self.n_tables = 0
@@ -208,6 +213,13 @@ class _Writer:
         if decimation == "mean":
             self.mean_channels.add(name)
 
+    def event(self, expression: str) -> None:
+        """A small non-negative integer (an expression in this element's variables)
+        that changes where the element's law is not smooth: a contact opening or
+        closing. A step in which any of them changes between its stages is taken
+        again in sub-steps (see :data:`_STEPPER`)."""
+        self.events.append(expression)
+
     def guard(self, name: str, expression: str, every_sample: bool = False) -> None:
         """A displacement (m, an expression on ``y`` and ``p`` only) the divergence
         guard bounds; ``name`` is what the error message calls it. ``every_sample``:
@@ -238,6 +250,10 @@ def _rhs_source(
         element.emit(w)
     n = w.n
     body = list(w.lines)
+    # the pattern of the contacts that are open or closed (see _STEPPER)
+    body.append("events = 0")
+    for expression in w.events:
+        body.append(f"events = events * 31 + {expression}")
     body.append("# net force on every coordinate: each element with opposite signs on its bodies")
     for i in range(n):
         terms = " ".join(w.forces[i]) if w.forces[i] else "0.0"
@@ -308,6 +324,7 @@ N_PHASES = $N_PHASES
 TRIG_PHASES = $TRIG_PHASES
 N_RAW = $N_RAW
 $MEAN
+EVENT_SUBSTEPS = $EVENT_SUBSTEPS  # sub-steps of a step in which a contact opens or closes
 GUARD_PERIOD = 8  # output samples between full checks of the divergence guard
 TWO_PI = 2.0 * math.pi
 
@@ -333,9 +350,22 @@ def advance(y, phases, p, tables, ball_cos, ball_sin, exact, dt, down, up, n_sam
     """Advance n_samples output samples with classical RK4 (see model/assemble.py),
     or with Lawson's RK4 where the description solves elements exactly.
 
-    exact: (blocks, 3, 4, 4), every exact block's L, exp(L dt / 2), exp(L dt) on
-    its state (housing, resonator: positions, then velocities; numerics.exact_propagators;
+    exact: (blocks, 5, 4, 4), every exact block's L, exp(L dt / 2), exp(L dt),
+    exp(L h / 2), exp(L h) for the sub-step h = dt / EVENT_SUBSTEPS on its state
+    (housing, resonator: positions, then velocities; numerics.exact_propagators;
     the indices are written out below); empty for none.
+
+    Contact events: every element may name an integer that changes where its
+    law is not smooth (a tooth pair entering, leaving, losing or regaining
+    contact: a corner or a jump in the force; _Writer.event), and the
+    right-hand side folds them into one pattern. A step whose four stages do
+    not all see the same pattern has a contact event inside it; it is thrown
+    away and taken again as EVENT_SUBSTEPS sub-steps of classical (or Lawson's)
+    RK4, whatever their own patterns. Across such an event RK4 is only first or
+    second order (the error of a step grows with the corner or jump times a
+    power of the step), and the fraction of the step on either side decides
+    it: at the default step it put ~8 % error into a cracked gearbox's fault
+    impulse over 1 s (README, "Contact events").
 
     The output rate is up/down times the integrator's (a rational resampler:
     down steps per up output samples). speed, load: factors of the configured
@@ -349,7 +379,8 @@ def advance(y, phases, p, tables, ball_cos, ball_sin, exact, dt, down, up, n_sam
     lies (for the mean channels). y, phases, history, history_pos are updated in
     place. states: (n_samples, N_STATE + N_PHASES) or empty.
 
-    Returns -1, or the sample at which the divergence guard fired: a state that
+    Returns (status, refined): refined the number of steps taken again; status
+    -1, or the sample at which the divergence guard fired: a state that
     is not finite, or a guarded displacement (see guard_values) beyond bound
     (m). The transmission errors are checked after every output sample (every
     body couples into them, so a non-finite state reaches them within the
@@ -373,12 +404,15 @@ def advance(y, phases, p, tables, ball_cos, ball_sin, exact, dt, down, up, n_sam
     inc_half = np.empty(2 * N_PHASES)
     inc_full = np.empty(2 * N_PHASES)
     ph = np.zeros(N_PHASES)
+    sub_advanced = np.zeros((3, N_PHASES))  # as advanced and trig_at, for a sub-step
+    sub_trig = np.zeros((3, 2 * N_PHASES))
+    contacts = np.zeros(4, dtype=np.int64)  # the contact pattern at each stage
+    refined = 0
     raw = np.empty(N_RAW + 2)
     omega = np.empty(N_PHASES)
     for k in range(N_PHASES):
         omega[k] = p[k]
     half = 0.5 * dt
-    sixth = dt / 6.0
     for k in range(N_PHASES):
         advanced[1, k] = omega[k] * half
         advanced[2, k] = omega[k] * dt
@@ -429,36 +463,78 @@ def advance(y, phases, p, tables, ball_cos, ball_sin, exact, dt, down, up, n_sam
                 trig_at[1, 2 * k + 1] = s * inc_half[2 * k] + c * inc_half[2 * k + 1]
                 trig_at[2, 2 * k] = c * inc_full[2 * k] - s * inc_full[2 * k + 1]
                 trig_at[2, 2 * k + 1] = s * inc_full[2 * k] + c * inc_full[2 * k + 1]
-$EXACT_START
-            # one copy of the right-hand side for the four stages (compiled once),
-            # written out here rather than called (see generate_source)
-            for stage in range(4):
-                if stage == 0:
-                    for i in range(N_STATE):
-                        tmp[i] = y[i]
-                    at, shift = 0, 0.0
-                else:
-                    h = dt if stage == 3 else half
-                    previous = stages[stage - 1]
-                    for i in range(N_STATE):
-                        tmp[i] = y[i] + h * previous[i]
-                    at, shift = (2, dt) if stage == 3 else (1, half)
-$EXACT_STAGE
-                if varying:
-                    q[$OP_SPEED] = s_step + s_rate * shift
-                    q[$OP_LOAD] = l_start + l_rate * (step * dt + shift)
-$PHASE_VALUES
-                # the raw channels are those of the step's start: only stage 1 writes them
-$RHS_INLINE
             # the tacho angle travels through the filter as its cosine and sine,
             # so it gets the same delay as every other channel
             reached = phases[$TACHO_PHASE] + $TACHO_SENSE * y[$TACHO_ROTATION]
             raw[N_RAW] = math.cos(reached)
             raw[N_RAW + 1] = math.sin(reached)
-            for i in range(N_STATE):
-                slope = stages[0, i] + 2.0 * stages[1, i] + 2.0 * stages[2, i] + stages[3, i]
-                y[i] += sixth * slope
+            # a step in which a contact of the model opens or closes (its stages
+            # see different contact patterns) is taken again as EVENT_SUBSTEPS
+            # steps: RK4's order holds only where the forces are smooth
+            n_sub = 1
+            adv = advanced
+            trg = trig_at
+            h_sub = dt
+            half_sub = half
+            e_half, e_full = 1, 2  # exact's propagators over h_sub / 2 and h_sub
+            while True:
+                refine = False
+                for sub in range(n_sub):
+                    t_sub = sub * h_sub
+                    if n_sub > 1:
+                        # the phases at this sub-step's start, middle and end
+                        for k in range(N_PHASES):
+                            for at in range(3):
+                                t = t_sub + at * half_sub
+                                sub_advanced[at, k] = omega[k] * (s_step * t + 0.5 * s_rate * t * t)
+                        for k in TRIG_PHASES:
+                            for at in range(3):
+                                x = phases[k] + sub_advanced[at, k]
+                                sub_trig[at, 2 * k] = math.cos(x)
+                                sub_trig[at, 2 * k + 1] = math.sin(x)
+                        adv = sub_advanced
+                        trg = sub_trig
+$EXACT_START
+                    # one copy of the right-hand side for the four stages (compiled
+                    # once), written out here rather than called (see generate_source)
+                    for stage in range(4):
+                        if stage == 0:
+                            for i in range(N_STATE):
+                                tmp[i] = y[i]
+                            at, shift = 0, t_sub
+                        else:
+                            h = h_sub if stage == 3 else half_sub
+                            previous = stages[stage - 1]
+                            for i in range(N_STATE):
+                                tmp[i] = y[i] + h * previous[i]
+                            at, shift = (2, t_sub + h_sub) if stage == 3 else (1, t_sub + half_sub)
+$EXACT_STAGE
+                        if varying:
+                            q[$OP_SPEED] = s_step + s_rate * shift
+                            q[$OP_LOAD] = l_start + l_rate * (step * dt + shift)
+$PHASE_VALUES
+                        # the raw channels are those of the step's start: only its
+                        # first stage writes them
+$RHS_INLINE
+                        contacts[stage] = events
+                    if n_sub == 1 and EVENT_SUBSTEPS > 1 and (
+                        contacts[1] != contacts[0] or contacts[2] != contacts[0]
+                        or contacts[3] != contacts[0]
+                    ):
+                        refine = True
+                        break
+                    sixth = h_sub / 6.0
+                    for i in range(N_STATE):
+                        slope = stages[0, i] + 2.0 * (stages[1, i] + stages[2, i]) + stages[3, i]
+                        y[i] += sixth * slope
 $EXACT_UPDATE
+                if not refine:
+                    break
+                n_sub = EVENT_SUBSTEPS
+                h_sub = dt / n_sub
+                half_sub = 0.5 * h_sub
+                e_half, e_full = 3, 4
+                refined += 1
             # wrap the phases so float64 keeps its resolution over hours; the usual
             # one-turn case by subtraction, exact (Sterbenz), equal to x % TWO_PI
             for k in range(N_PHASES):
@@ -527,7 +603,7 @@ $GUARD_PERIODIC
                 break
     history_pos[0] = pos
     history_pos[1] = phase
-    return status
+    return status, refined
 
 
 def guard_values(y, p):
@@ -538,8 +614,13 @@ $GUARD_NAMED
 '''
 
 
-def generate_source(description: ModelDescription, defect_law: bool = True) -> tuple[str, dict]:
+def generate_source(
+    description: ModelDescription, defect_law: bool = True, event_substeps: int = 4
+) -> tuple[str, dict]:
     """Kernel source for ``description`` and facts about it (channels, counts).
+
+    ``event_substeps``: the sub-steps of a step in which a contact opens or
+    closes (``numerics.event_substeps``; 1: none, see :data:`_STEPPER`).
 
     ``defect_law=False``: the kernel for runs with every bearing healthy. Its
     bearings take the healthy law alone, as a bearing without defect terms
@@ -552,17 +633,18 @@ def generate_source(description: ModelDescription, defect_law: bool = True) -> t
     params = ParameterLayout(d)
     rhs, writer = _rhs_source(d, params, defect_law=defect_law)
     phase_values = "\n".join(
-        f"                ph[{k}] = phases[{k}] + advanced[at, {k}]"
+        f"                        ph[{k}] = phases[{k}] + adv[at, {k}]"
         for k in sorted(writer.phase_values)
-    ) or "                pass"
+    ) or "                        pass"
     # the right-hand side written out in the stage loop: an inlined call binds every
     # array argument anew, and numba counts a reference on each at every exit (this
     # took the kernel from 157 to 86 ms per simulated second; benchmarks/element_kernel.py)
     inline = _rhs_source(d, params, True, defect_law)[0] if d.exact else rhs
-    for pattern, repl in ((r"\by\[", "tmp["), (r"\bp\[", "q["), (r"\btrig\[", "trig_at[at, "),
-                          (r"\bdydt\[", "stages[stage, "), (r"\bwant_raw\b", "stage == 0")):
+    for pattern, repl in ((r"\by\[", "tmp["), (r"\bp\[", "q["), (r"\btrig\[", "trg[at, "),
+                          (r"\bdydt\[", "stages[stage, "),
+                          (r"\bwant_raw\b", "(stage == 0 and sub == 0)")):
         inline = re.sub(pattern, repl, inline)
-    inline = "\n".join("            " + line for line in inline.split("\n"))
+    inline = "\n".join("                    " + line for line in inline.split("\n"))
     values = dict(
         RHS_INLINE=inline,
         NAME=d.name,
@@ -582,6 +664,7 @@ def generate_source(description: ModelDescription, defect_law: bool = True) -> t
         OP_SPEED=params.operating["speed"],
         OP_RATE=params.operating["speed_rate"],
         OP_LOAD=params.operating["load"],
+        EVENT_SUBSTEPS=event_substeps,
         **_lawson_source(d),
     )
     every = [(name, expression) for name, expression, each in writer.guards if each]
@@ -631,23 +714,24 @@ def _lawson_source(d: ModelDescription) -> dict[str, str]:
     for b, (_, _, anchor, pendant) in enumerate(blocks):
         rows = (anchor, pendant, n + anchor, n + pendant)
 
-        def times(matrix: int, r: int, vector: list[str], b: int = b) -> str:
+        def times(matrix: str, r: int, vector: list[str], b: int = b) -> str:
             return " + ".join(f"exact[{b}, {matrix}, {r}, {c}] * {v}" for c, v in enumerate(vector))
 
         in_y = [f"y[{j}]" for j in rows]
         saved = [f"s{b}_{c}" for c in range(4)]
         k3 = [f"previous[{j}]" for j in rows]
         for r in range(4):
-            start.append(f"ey{b}_{r} = {times(1, r, in_y)}")
-            start.append(f"eey{b}_{r} = {times(2, r, in_y)}")
+            start.append(f"ey{b}_{r} = {times('e_half', r, in_y)}")
+            start.append(f"eey{b}_{r} = {times('e_full', r, in_y)}")
         stage1 += [f"{saved[r]} = tmp[{j}]" for r, j in enumerate(rows)]
-        stage1 += [f"tmp[{j}] = {times(1, r, saved)}" for r, j in enumerate(rows)]
-        stage2 += [f"tmp[{j}] = ey{b}_{r} + half * previous[{j}]" for r, j in enumerate(rows)]
-        stage3 += [f"tmp[{j}] = eey{b}_{r} + dt * ({times(1, r, k3)})" for r, j in enumerate(rows)]
+        stage1 += [f"tmp[{j}] = {times('e_half', r, saved)}" for r, j in enumerate(rows)]
+        stage2 += [f"tmp[{j}] = ey{b}_{r} + half_sub * previous[{j}]" for r, j in enumerate(rows)]
+        stage3 += [f"tmp[{j}] = eey{b}_{r} + h_sub * ({times('e_half', r, k3)})"
+                   for r, j in enumerate(rows)]
         for r, j in enumerate(rows):
             terms = " + ".join(
-                f"exact[{b}, 2, {r}, {c}] * stages[0, {jc}] + "
-                f"2.0 * exact[{b}, 1, {r}, {c}] * (stages[1, {jc}] + stages[2, {jc}])"
+                f"exact[{b}, e_full, {r}, {c}] * stages[0, {jc}] + "
+                f"2.0 * exact[{b}, e_half, {r}, {c}] * (stages[1, {jc}] + stages[2, {jc}])"
                 for c, jc in enumerate(rows)
             )
             update.append(f"y[{j}] = eey{b}_{r} + sixth * ({terms} + stages[3, {j}])")
@@ -657,13 +741,13 @@ def _lawson_source(d: ModelDescription) -> dict[str, str]:
     def indented(lines: list[str], spaces: int) -> str:
         return "\n".join(" " * spaces + line for line in lines)
 
-    values["EXACT_START"] = indented(start, 12)
+    values["EXACT_START"] = indented(start, 20)
     values["EXACT_STAGE"] = "\n".join([
-        " " * 20 + "if stage == 1:", indented(stage1, 24),
-        " " * 20 + "elif stage == 2:", indented(stage2, 24),
-        " " * 20 + "else:", indented(stage3, 24),
+        " " * 28 + "if stage == 1:", indented(stage1, 32),
+        " " * 28 + "elif stage == 2:", indented(stage2, 32),
+        " " * 28 + "else:", indented(stage3, 32),
     ])  # fmt: skip
-    values["EXACT_UPDATE"] = indented(update, 12)
+    values["EXACT_UPDATE"] = indented(update, 20)
     return values
 
 
@@ -677,9 +761,12 @@ def _fingerprint(source: str) -> str:
 class Kernel:
     """A compiled kernel for one topology, and how to feed it."""
 
-    def __init__(self, description: ModelDescription, defect_law: bool = True) -> None:
+    def __init__(
+        self, description: ModelDescription, defect_law: bool = True, event_substeps: int = 4
+    ) -> None:
         self.defect_law = defect_law
-        self.source, facts = generate_source(description, defect_law)
+        self.event_substeps = event_substeps
+        self.source, facts = generate_source(description, defect_law, event_substeps)
         self.raw_channels: list[str] = facts["raw_channels"]
         self.n_raw = len(self.raw_channels) + 2  # + tacho cos, sin
         self.params = ParameterLayout(description)
@@ -746,15 +833,18 @@ def _load(path: Path) -> ModuleType:
     return _LOADED[path]
 
 
-_KERNELS: dict[tuple[str, bool], Kernel] = {}
+_KERNELS: dict[tuple[str, bool, int], Kernel] = {}
 
 
-def kernel_for(description: ModelDescription, defect_law: bool = True) -> Kernel:
+def kernel_for(
+    description: ModelDescription, defect_law: bool = True, event_substeps: int = 4
+) -> Kernel:
     """The compiled kernel of ``description``'s topology, with or without the
-    bearings' defect law (:func:`generate_source`; one per process, topology and law)."""
-    key = (description.topology_hash(), defect_law)
+    bearings' defect law, refining contact events in ``event_substeps``
+    (:func:`generate_source`; one per process, topology, law and refinement)."""
+    key = (description.topology_hash(), defect_law, event_substeps)
     if key not in _KERNELS:
-        _KERNELS[key] = Kernel(description, defect_law)
+        _KERNELS[key] = Kernel(description, defect_law, event_substeps)
     return _KERNELS[key]
 
 

@@ -469,10 +469,18 @@ class NumericsConfig:
     model, whatever the sample rate. RK4 is stable up to 2.83. ``scheme``
     ``lawson`` takes the sensor resonators (the stiffest modes) out of that
     bound: their mounts are integrated exactly, and the step follows from the
-    stiffest mode of the rest (:mod:`.numerics`).
+    stiffest mode of the rest (:mod:`.numerics`). ``event_substeps``: a step
+    in which a contact of the model opens or closes (the force law has a
+    corner or a jump there, where RK4's order does not hold) is taken again as
+    that many sub-steps (:mod:`.assemble`).
     """
 
     radians_per_step: float = _limit(1.0, 0.05, 2.5, "rad")
+    event_substeps: int = _limit(
+        4, 1, 64, integer=True,
+        doc="sub-steps of an integrator step in which a contact opens or closes "
+        "(a tooth pair, a corner, the coast flanks); 1 takes no step again",
+    )  # fmt: skip
     scheme: str = _choice(
         "rk4", INTEGRATION_SCHEMES,
         doc="rk4: every coordinate by classical RK4; lawson: the sensor resonators' "

@@ -224,11 +224,13 @@ def choose_sampling(config: GearboxConfig, description: ModelDescription) -> Sam
     return Sampling(rate, ratio.numerator, ratio.denominator)
 
 
-def exact_propagators(description: ModelDescription, dt: float) -> np.ndarray:
+def exact_propagators(description: ModelDescription, dt: float, substeps: int = 1) -> np.ndarray:
     """For every exact block (:meth:`.ModelDescription.exact_blocks`), its linear
-    operator ``L`` and the exact propagators ``exp(L dt / 2)``, ``exp(L dt)``:
-    shape ``(n_blocks, 3, 4, 4)``, on the block's state ``(q_anchor, q_pendant,
-    v_anchor, v_pendant)``.
+    operator ``L`` and the exact propagators ``exp(L dt / 2)``, ``exp(L dt)``,
+    then the same for a sub-step ``h = dt / substeps``: ``exp(L h / 2)``,
+    ``exp(L h)`` (the kernel's steps refined at a contact event, see
+    :mod:`.assemble`): shape ``(n_blocks, 5, 4, 4)``, on the block's state
+    ``(q_anchor, q_pendant, v_anchor, v_pendant)``.
 
     ``L`` is the two masses joined by the spring-damper alone. Its solution is
     the centre of mass moving uniformly and the stretch ``z = q_pendant -
@@ -239,7 +241,8 @@ def exact_propagators(description: ModelDescription, dt: float) -> np.ndarray:
     """
     inertias = description.layout.inertias()
     blocks = description.exact_blocks()
-    out = np.zeros((len(blocks), 3, 4, 4))
+    out = np.zeros((len(blocks), 5, 4, 4))
+    h = dt / substeps
     for b, (name, _, anchor, pendant) in enumerate(blocks):
         values = description.element(name).parameters()
         k, c = values["stiffness"], values["damping"]
@@ -264,7 +267,7 @@ def exact_propagators(description: ModelDescription, dt: float) -> np.ndarray:
         eigenvalues, vectors = np.linalg.eig(relative)
         inverse = np.linalg.inv(vectors)
         out[b, 0] = operator
-        for slot, t in ((1, 0.5 * dt), (2, dt)):
+        for slot, t in ((1, 0.5 * dt), (2, dt), (3, 0.5 * h), (4, h)):
             ring = (vectors @ np.diag(np.exp(eigenvalues * t)) @ inverse).real
             modal = np.array([
                 [1.0, 0.0, t, 0.0],

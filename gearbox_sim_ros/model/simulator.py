@@ -367,6 +367,9 @@ class GearboxSimulator:
         #: semaphore with a slot per core (ros/fleet.py), so no more kernels run at
         #: once than there are cores to run them
         self.kernel_slots: AbstractContextManager = nullcontext()
+        #: integrator steps taken again in sub-steps because a contact opened or
+        #: closed within them (:mod:`.assemble`), since the simulator was made
+        self.refined_steps = 0
         self._initial_config = config
         self._initial_tooth_errors = tooth_errors
         self._tooth_errors = tooth_errors
@@ -549,11 +552,14 @@ class GearboxSimulator:
         # the kernel without the bearings' defect law while no defect is active
         # (assemble.generate_source: the same samples, faster), else the one with it;
         # both of a topology take the same state and arguments
-        self._kernel: Kernel = kernel_for(self._description, needs_defect_law(self._description))
+        substeps = config.numerics.event_substeps
+        self._kernel: Kernel = kernel_for(
+            self._description, needs_defect_law(self._description), substeps
+        )
         self._params = self._kernel.parameter_vector(self._description)
         self._table_values = Kernel.tables(self._description)
         # Lawson's scheme: the exact blocks' propagators at this step (empty for RK4)
-        self._exact = numerics.exact_propagators(self._description, self._time_step)
+        self._exact = numerics.exact_propagators(self._description, self._time_step, substeps)
         self._config = config
 
     def reset(self) -> None:
@@ -829,7 +835,7 @@ class GearboxSimulator:
         steps = 64
         blocks = max(1, round(SETTLING_TIME / (steps * self._time_step)))
         out = np.empty((blocks, k.n_raw))
-        bad = k.module.advance(
+        bad, _ = k.module.advance(
             y, phases, p, self._table_values, self._ball_cos, self._ball_sin, self._exact,
             self._time_step, steps, 1, blocks, fir, np.zeros(1, dtype=np.int64), history,
             history_pos, out, np.empty((0, 1)),
@@ -1002,13 +1008,14 @@ class GearboxSimulator:
                  self._history_pos.copy())  # fmt: skip
         speed, load = self._profile_factors(self._sample_index, n_samples)
         with self.kernel_slots:
-            bad = k.module.advance(
+            bad, refined = k.module.advance(
                 self._y, self._phases, self._params, self._table_values,
                 self._ball_cos, self._ball_sin, self._exact, self._time_step,
                 self._sampling.down, self._sampling.up, n_samples, self._fir,
                 self._fir_centre, self._history, self._history_pos, out, states,
                 numerics.DISPLACEMENT_BOUND, speed, load,
             )  # fmt: skip
+        self.refined_steps += refined
         if bad >= 0:
             reason = self._divergence_reason(self._y)
             # back to the start of this chunk, as if it had not been asked for

@@ -62,6 +62,12 @@ perfect gearbox). Each pair has
   ``+F_c n_c`` and ``+s F_c r_b1``, the driven gear ``-F_c n_c`` and
   ``+s F_c r_b2``. Without them a rattling gear flew ahead without bound.
 
+Contact events (see :mod:`..assemble`): each engaged pair's code (which
+stretch of its engagement it is on: ramped in, full, ramped out; whether it
+carries force; whether its corner does), by driver tooth, and whether the
+coast flanks touch. Where any of them changes the force law has a corner or
+a jump, and the integrator takes that step again in sub-steps.
+
 The driver takes ``+F n`` and the torque ``-s F r_b1``, the driven gear ``-F n``
 and ``-s F r_b2``. The published channels are ``F``, the stiffness of the pairs
 in contact ``sum_i k_i [delta > e_i]`` and ``delta``; their decimation is the
@@ -179,7 +185,7 @@ def pairs_at(
     driver_rows: np.ndarray, driven_rows: np.ndarray, driver_teeth: np.ndarray,
     driven_teeth: np.ndarray, hertz: np.ndarray, teeth_driver: float, teeth_driven: float,
     points_per_period: float, damping_per_stiffness: float, eccentricity: float,
-) -> tuple[float, float, int, float]:  # fmt: skip
+) -> tuple[float, float, int, float, int]:  # fmt: skip
     """Pairs ``j = first .. last - 1``: their summed force (N), summed stiffness in
     contact (N/m), the driver tooth of the last of them (-1: not engaged) and their
     summed corner force times the rate of the corner separation per grid step
@@ -193,6 +199,7 @@ def pairs_at(
     its exits, which cost several times the pair's own arithmetic in the kernel
     (benchmarks/element_kernel.py)."""
     grid = hertz.shape[0] // 4
+    pattern = 0
     force_sum = 0.0
     k_sum = 0.0
     slope_sum = 0.0
@@ -216,7 +223,9 @@ def pairs_at(
         ramp = 1.0
         corner = 0.0
         corner_slope = 0.0  # d(corner)/d(pos)
+        stretch = 2  # of the engagement: 1 ramped in, 2 full, 3 ramped out
         if pos < 0.0:
+            stretch = 1
             ramp = pos + 1.0 if pos > -1.0 else 0.0
             i = 0
             frac = 0.0
@@ -231,6 +240,7 @@ def pairs_at(
             if frac > 1.0:
                 frac = 1.0
             if pos > grid - 2:
+                stretch = 3
                 ramp = (grid - 1) - pos if pos < grid - 1 else 0.0
                 if corners:
                     corner, corner_slope = _corner(hertz, 3 * grid, pos - (grid - 2))
@@ -241,6 +251,7 @@ def pairs_at(
         if width <= 0.0:
             last_tooth = tooth_d
             continue
+        code = stretch
         separation = (
             _curve(driver_rows, row_d + grid, i, frac) + _curve(driven_rows, row_g + grid, i, frac)
             + driver_teeth[3 * tooth_d + 1] + driven_teeth[3 * tooth_g + 1] + eccentricity
@@ -257,6 +268,8 @@ def pairs_at(
         )
         k = ramp / compliance
         force = mesh_contact_force(gap, rate, k, damping_per_stiffness * k)
+        if force > 0.0:
+            code += 4
         slope = 0.0
         if corners and ramp < 1.0 and gap > corner:
             k_corner = (1.0 - ramp) / compliance
@@ -264,13 +277,18 @@ def pairs_at(
                 gap - corner, rate, k_corner, damping_per_stiffness * k_corner
             )
             force += corner_force
+            if corner_force > 0.0:
+                code += 8
             k += k_corner
             slope = corner_force * corner_slope
         force_sum += force
         k_sum += k
         slope_sum += slope
         last_tooth = tooth_d
-    return force_sum, k_sum, last_tooth, slope_sum
+        # by tooth, not by j: the pairs' j shift by one as a mesh cycle begins,
+        # and nothing changes in their laws there
+        pattern += code << (4 * (tooth_d & 7))
+    return force_sum, k_sum, last_tooth, slope_sum, pattern
 
 
 @nb.njit(**LAW_OPTIONS)
@@ -279,9 +297,10 @@ def pair_at(
     driver_rows: np.ndarray, driven_rows: np.ndarray, driver_teeth: np.ndarray,
     driven_teeth: np.ndarray, hertz: np.ndarray, teeth_driver: float, teeth_driven: float,
     points_per_period: float, damping_per_stiffness: float, eccentricity: float,
-) -> tuple[float, float, int, float]:  # fmt: skip
+) -> tuple[float, float, int, float, int]:  # fmt: skip
     """Pair ``j``'s force (N), its stiffness if in contact (N/m, else 0), its driver
-    tooth (-1: not engaged) and its corner term: :func:`pairs_at` of it alone."""
+    tooth (-1: not engaged), its corner term and its contact code: :func:`pairs_at`
+    of it alone."""
     return pairs_at(j, j + 1, m, f, n, delta, rate, driver_rows, driven_rows, driver_teeth,
                     driven_teeth, hertz, teeth_driver, teeth_driven, points_per_period,
                     damping_per_stiffness, eccentricity)  # fmt: skip
@@ -302,7 +321,7 @@ def mesh_pair(
     driver_rows: np.ndarray, driven_rows: np.ndarray, driver_teeth: np.ndarray,
     driven_teeth: np.ndarray, hertz: np.ndarray, teeth_driver: float, teeth_driven: float,
     points_per_period: float, damping_per_stiffness: float, eccentricity: float,
-) -> tuple[float, float, int, float]:  # fmt: skip
+) -> tuple[float, float, int, float, int]:  # fmt: skip
     """:func:`pair_at` from the two gears' reached angles (rad)."""
     m, f, n = mesh_cycles(angle_driver, angle_driven, teeth_driver, teeth_driven)
     return pair_at(j, m, f, n, delta, rate, driver_rows, driven_rows, driver_teeth,
@@ -316,9 +335,10 @@ def mesh_pairs_force(
     driver_rows: np.ndarray, driven_rows: np.ndarray, driver_teeth: np.ndarray,
     driven_teeth: np.ndarray, hertz: np.ndarray, teeth_driver: float, teeth_driven: float,
     points_per_period: float, damping_per_stiffness: float, eccentricity: float,
-) -> tuple[float, float, float]:  # fmt: skip
-    """The mesh force (N), the stiffness of the pairs in contact (N/m) and the
-    corner contacts' torque on the driver's angle (N m per unit of ``sense``):
+) -> tuple[float, float, float, int]:  # fmt: skip
+    """The mesh force (N), the stiffness of the pairs in contact (N/m), the
+    corner contacts' torque on the driver's angle (N m per unit of ``sense``)
+    and the pairs' contact pattern (:func:`pairs_at`):
     the sums over the pair about to enter and the ``pairs`` that can be engaged
     at once (:func:`pairs_at`).
 
@@ -327,11 +347,11 @@ def mesh_pairs_force(
     turns, so besides ``-F r_b1`` the driver takes ``F de/dtheta_1``. Without
     it every corner impact would add ``F de`` of work that nothing supplied."""
     m, f, n = mesh_cycles(angle_driver, angle_driven, teeth_driver, teeth_driven)
-    force, stiffness, _, slope = pairs_at(-1, pairs, m, f, n, delta, rate, driver_rows,
+    force, stiffness, _, slope, pattern = pairs_at(-1, pairs, m, f, n, delta, rate, driver_rows,
                                           driven_rows, driver_teeth, driven_teeth, hertz,
                                           teeth_driver, teeth_driven, points_per_period,
                                           damping_per_stiffness, eccentricity)  # fmt: skip
-    return force, stiffness, slope * points_per_period * teeth_driver * (1.0 / TWO_PI)
+    return force, stiffness, slope * points_per_period * teeth_driver * (1.0 / TWO_PI), pattern
 
 
 @dataclass(frozen=True, eq=False)
@@ -467,9 +487,10 @@ class GearMesh:
         )
         tables = [out.table() for _ in range(5)]
         sense = out.param("sense")
-        corner = out.var("corner")
+        corner, contacts = out.var("corner"), out.var("contacts")
         out.line(
-            f"{f}, {k}, {corner} = mesh_pairs_force({self.contact.max_pairs}, {delta}, {rate}, "
+            f"{f}, {k}, {corner}, {contacts} = mesh_pairs_force({self.contact.max_pairs}, "
+            f"{delta}, {rate}, "
             f"{out.phase(self.phase)} + {sense} * {out.pos(p, 'rotation')}, "
             f"{out.phase(self.driven_phase)} - {sense} * {out.pos(g, 'rotation')}, "
             f"{', '.join(tables)}, {out.param('teeth_driver')}, {out.param('teeth_driven')}, "
@@ -488,6 +509,8 @@ class GearMesh:
             f"{out.vel(p, 'rotation')}, {out.vel(g, 'rotation')}, {cx}, {cy}, -{lp}, -{lg}, "
             f"0.0), {out.param('coast_stiffness')}, {out.param('coast_damping')})"
         )
+        out.event(contacts)
+        out.event(f"({coast} > 0.0)")
         out.force(p, "x", f"+{f} * {nx} + {coast} * {cx}")
         out.force(p, "y", f"+{f} * {ny} + {coast} * {cy}")
         out.force(p, "rotation", f"-{f} * {lp} + {corner} * {sense} + {coast} * {lp}")
@@ -569,7 +592,7 @@ def pair_forces_of(
         rate = mesh_deflection(v[r, 3] - v[r, 0], v[r, 4] - v[r, 1], v[r, 2], v[r, 5],
                                nx, ny, lever_driver, lever_driven, dw + decc)  # fmt: skip
         for j in range(-1, pairs):
-            f, _, tooth, _ = mesh_pair(
+            f, _, tooth, _, _ = mesh_pair(
                 j, delta, rate, phase[r] + sense * q[r, 2], driven_phase[r] - sense * q[r, 5],
                 driver_rows, driven_rows, driver_teeth, driven_teeth, hertz, prm[7], prm[8],
                 prm[9], prm[10], ecc,
