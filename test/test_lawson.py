@@ -114,22 +114,16 @@ def test_lawson_and_rk4_reach_the_same_signal_when_both_are_converged():
 @pytest.mark.parametrize("scheme", ["rk4", "lawson"])
 def test_default_step_is_converged_on_what_detectors_look_at(scheme):
     """The README's convergence table (0.4 s runs, realistic default, noise and
-    cage slip off): RK4's default step, every figure within 2 % of a quarter step;
-    Lawson's, every figure but the crack's impulse peak, which is 2.4 % off (its
-    quarter-step run is published with the same 13-sample filter delay, so the
-    two are compared sample for sample; with the shortest filters the delays
-    differed by 0.67 samples and that figure read 1.0 %)."""
+    cage slip off): for both schemes' default steps, with the contact events
+    taken again in 4 sub-steps, every figure within 2 % of a quarter step
+    (measured: RK4 0.41 %, Lawson 0.43 %, both the crack's impulse peak;
+    without the sub-steps Lawson's was 2.4 % off)."""
     rows, steps = convergence_table(_scheme(GearboxConfig(), scheme), 0.4)
     assert steps["quarter"] == pytest.approx(steps["default"] / 4, rel=1e-12)
     assert {r.case for r in rows} == {"healthy", "spall (paper)", "crack 60 deg",
                                       "outer race (bearing 1)"}  # fmt: skip
-    unconverged = {("crack 60 deg", "impulse peak")} if scheme == "lawson" else set()
-    converged = [r for r in rows if (r.case, r.figure) not in unconverged]
-    worst = max(converged, key=lambda r: r.deviation)
+    worst = max(rows, key=lambda r: r.deviation)
     assert worst.deviation <= TOLERANCE, vars(worst)
-    for row in rows:
-        if (row.case, row.figure) in unconverged:
-            assert TOLERANCE < row.deviation < 0.03, vars(row)  # README: 2.4 %
 
 
 def test_lawson_runs_join_across_chunks_and_checkpoints_bit_for_bit():
