@@ -27,13 +27,14 @@ def _kernel_status(y: np.ndarray, bound: float) -> int:
     sim = GearboxSimulator(GearboxConfig().paper_ideal(), warmup=0.0)
     fir = np.ones((1, 1))  # one phase of one tap: no filtering
     kernel = sim._kernel
-    # 2 steps per sample (down 2, up 1), 4 samples
-    return kernel.module.advance(
+    # 2 steps per sample (down 2, up 1), 4 samples; the status, not the steps refined
+    status, _ = kernel.module.advance(
         y, np.zeros(kernel.n_phases), sim._params, sim._table_values, sim._ball_cos,
         sim._ball_sin, sim._exact, sim.time_step, 2, 1, 4, fir, np.zeros(1, dtype=np.int64),
         np.zeros((2, kernel.n_raw)), np.zeros(2, dtype=np.int64), np.empty((4, kernel.n_raw)),
         np.empty((0, 1)), bound, np.empty(0), np.empty(0),
     )  # fmt: skip
+    return int(status)
 
 
 @pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
