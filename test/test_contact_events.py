@@ -38,8 +38,9 @@ def _at_fraction_of_step(config: GearboxConfig, fraction: float) -> GearboxConfi
 def test_the_perfect_gearbox_takes_again_only_the_steps_where_a_pair_enters_or_leaves():
     """The paper's perfect gearbox never loses contact: the only events are the
     four corners of each pair's engagement (its entry ramp's start and end, its
-    exit ramp's start and end) and the force of the entering pair, so the steps
-    taken again are a few per mesh period, and none with the refinement off."""
+    exit ramp's start and end; the entering pair's force starts with the first),
+    so at most four steps per mesh period are taken again (fewer where two fall
+    in one step), and none with the refinement off."""
     config = _quiet(GearboxConfig().paper_ideal())
     refined = GearboxSimulator(config)
     start = refined.refined_steps
@@ -47,7 +48,7 @@ def test_the_perfect_gearbox_takes_again_only_the_steps_where_a_pair_enters_or_l
     per_period = (refined.refined_steps - start) / (
         0.5 * characteristic_frequencies(refined.config)["gmf"]
     )
-    assert 3.0 <= per_period <= 10.0, per_period  # measured: 7.7
+    assert 3.0 <= per_period <= 4.0, per_period  # measured: 3.64
     plain = GearboxSimulator(config.with_numerics(event_substeps=1))
     plain.run(0.5)
     assert plain.refined_steps == 0

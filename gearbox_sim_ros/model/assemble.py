@@ -406,6 +406,7 @@ def advance(y, phases, p, tables, ball_cos, ball_sin, exact, dt, down, up, n_sam
     ph = np.zeros(N_PHASES)
     sub_advanced = np.zeros((3, N_PHASES))  # as advanced and trig_at, for a sub-step
     sub_trig = np.zeros((3, 2 * N_PHASES))
+    sub_inc = np.zeros((2, 2 * N_PHASES))  # cos/sin of a sub-step's half and whole turn
     contacts = np.zeros(4, dtype=np.int64)  # the contact pattern at each stage
     refined = 0
     raw = np.empty(N_RAW + 2)
@@ -487,11 +488,30 @@ def advance(y, phases, p, tables, ball_cos, ball_sin, exact, dt, down, up, n_sam
                             for at in range(3):
                                 t = t_sub + at * half_sub
                                 sub_advanced[at, k] = omega[k] * (s_step * t + 0.5 * s_rate * t * t)
+                        # their cos/sin turned on from the sub-step's start, as for a
+                        # whole step (the turn is the same for every sub-step but
+                        # under a changing speed)
                         for k in TRIG_PHASES:
-                            for at in range(3):
-                                x = phases[k] + sub_advanced[at, k]
-                                sub_trig[at, 2 * k] = math.cos(x)
-                                sub_trig[at, 2 * k + 1] = math.sin(x)
+                            if sub == 0:
+                                c = trig_at[0, 2 * k]
+                                s = trig_at[0, 2 * k + 1]
+                            else:
+                                c = sub_trig[2, 2 * k]
+                                s = sub_trig[2, 2 * k + 1]
+                            if sub == 0 or varying:
+                                a_half = sub_advanced[1, k] - sub_advanced[0, k]
+                                a_full = sub_advanced[2, k] - sub_advanced[0, k]
+                                sub_inc[0, 2 * k] = math.cos(a_half)
+                                sub_inc[0, 2 * k + 1] = math.sin(a_half)
+                                sub_inc[1, 2 * k] = math.cos(a_full)
+                                sub_inc[1, 2 * k + 1] = math.sin(a_full)
+                            sub_trig[0, 2 * k] = c
+                            sub_trig[0, 2 * k + 1] = s
+                            for at in (1, 2):
+                                ci = sub_inc[at - 1, 2 * k]
+                                si = sub_inc[at - 1, 2 * k + 1]
+                                sub_trig[at, 2 * k] = c * ci - s * si
+                                sub_trig[at, 2 * k + 1] = s * ci + c * si
                         adv = sub_advanced
                         trg = sub_trig
 $EXACT_START
