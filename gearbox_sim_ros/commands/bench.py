@@ -68,13 +68,20 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--scheme", choices=INTEGRATION_SCHEMES, default=None,
                         help="the integration scheme (numerics.scheme) of every figure "
                              "(default: the configuration's)")  # fmt: skip
+    parser.add_argument("--event-substeps", type=int, default=None,
+                        help="sub-steps of a step in which a contact opens or closes "
+                             "(numerics.event_substeps; 1: none; default: the "
+                             "configuration's)")  # fmt: skip
     parser.set_defaults(func=run)
 
 
 def _with_scheme(config: GearboxConfig, args: argparse.Namespace) -> GearboxConfig:
-    if args.scheme is None:
-        return config
-    return config.with_numerics(scheme=args.scheme)
+    """``config`` with the scheme and the event sub-steps asked for, if any."""
+    if args.scheme is not None:
+        config = config.with_numerics(scheme=args.scheme)
+    if args.event_substeps is not None:
+        config = config.with_numerics(event_substeps=args.event_substeps)
+    return config
 
 
 def real_time_factor(config: GearboxConfig, duration: float) -> float:
@@ -183,6 +190,7 @@ def convergence(args: argparse.Namespace) -> int:
     gearbox = "the paper's perfect gearbox" if args.ideal else "the realistic default"
     label = (f"{gearbox}, numerics.scheme = {base.numerics.scheme}, "
              f"numerics.radians_per_step = {base.numerics.radians_per_step:g}, "
+             f"numerics.event_substeps = {base.numerics.event_substeps}, "
              f"{args.convergence_duration:g} s per run")  # fmt: skip
     print(format_table(rows, steps, label))
     return 0

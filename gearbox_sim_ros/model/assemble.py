@@ -359,9 +359,10 @@ def advance(y, phases, p, tables, ball_cos, ball_sin, exact, dt, down, up, n_sam
     law is not smooth (a tooth pair entering, leaving, losing or regaining
     contact: a corner or a jump in the force; _Writer.event), and the
     right-hand side folds them into one pattern. A step whose four stages do
-    not all see the same pattern has a contact event inside it; it is thrown
-    away and taken again as EVENT_SUBSTEPS sub-steps of classical (or Lawson's)
-    RK4, whatever their own patterns. Across such an event RK4 is only first or
+    not all see the same pattern has a contact event inside it: at the first
+    stage that sees another, it is thrown away and taken again as
+    EVENT_SUBSTEPS sub-steps of classical (or Lawson's) RK4, whatever their own
+    patterns (the first sub-step's first stage is the step's own). Across such an event RK4 is only first or
     second order (the error of a step grows with the corner or jump times a
     power of the step), and the fraction of the step on either side decides
     it: at the default step it put ~8 % error into a cracked gearbox's fault
@@ -407,7 +408,7 @@ def advance(y, phases, p, tables, ball_cos, ball_sin, exact, dt, down, up, n_sam
     sub_advanced = np.zeros((3, N_PHASES))  # as advanced and trig_at, for a sub-step
     sub_trig = np.zeros((3, 2 * N_PHASES))
     sub_inc = np.zeros((2, 2 * N_PHASES))  # cos/sin of a sub-step's half and whole turn
-    contacts = np.zeros(4, dtype=np.int64)  # the contact pattern at each stage
+    pattern = 0  # the contact pattern the step's first stage sees
     refined = 0
     raw = np.empty(N_RAW + 2)
     omega = np.empty(N_PHASES)
@@ -471,16 +472,20 @@ def advance(y, phases, p, tables, ball_cos, ball_sin, exact, dt, down, up, n_sam
             raw[N_RAW + 1] = math.sin(reached)
             # a step in which a contact of the model opens or closes (its stages
             # see different contact patterns) is taken again as EVENT_SUBSTEPS
-            # steps: RK4's order holds only where the forces are smooth
+            # sub-steps: RK4's order holds only where the forces are smooth. One
+            # loop over (sub-step, stage), so the right-hand side is written once
+            # (a loop per sub-step count would have the compiler copy it)
             n_sub = 1
+            sub = 0
+            stage = 0
             adv = advanced
             trg = trig_at
             h_sub = dt
             half_sub = half
+            t_sub = 0.0
             e_half, e_full = 1, 2  # exact's propagators over h_sub / 2 and h_sub
             while True:
-                refine = False
-                for sub in range(n_sub):
+                if stage == 0:
                     t_sub = sub * h_sub
                     if n_sub > 1:
                         # the phases at this sub-step's start, middle and end
@@ -515,46 +520,48 @@ def advance(y, phases, p, tables, ball_cos, ball_sin, exact, dt, down, up, n_sam
                         adv = sub_advanced
                         trg = sub_trig
 $EXACT_START
-                    # one copy of the right-hand side for the four stages (compiled
-                    # once), written out here rather than called (see generate_source)
-                    for stage in range(4):
-                        if stage == 0:
-                            for i in range(N_STATE):
-                                tmp[i] = y[i]
-                            at, shift = 0, t_sub
-                        else:
-                            h = h_sub if stage == 3 else half_sub
-                            previous = stages[stage - 1]
-                            for i in range(N_STATE):
-                                tmp[i] = y[i] + h * previous[i]
-                            at, shift = (2, t_sub + h_sub) if stage == 3 else (1, t_sub + half_sub)
+                    for i in range(N_STATE):
+                        tmp[i] = y[i]
+                    at, shift = 0, t_sub
+                else:
+                    h = h_sub if stage == 3 else half_sub
+                    previous = stages[stage - 1]
+                    for i in range(N_STATE):
+                        tmp[i] = y[i] + h * previous[i]
+                    at, shift = (2, t_sub + h_sub) if stage == 3 else (1, t_sub + half_sub)
 $EXACT_STAGE
-                        if varying:
-                            q[$OP_SPEED] = s_step + s_rate * shift
-                            q[$OP_LOAD] = l_start + l_rate * (step * dt + shift)
+                if varying:
+                    q[$OP_SPEED] = s_step + s_rate * shift
+                    q[$OP_LOAD] = l_start + l_rate * (step * dt + shift)
 $PHASE_VALUES
-                        # the raw channels are those of the step's start: only its
-                        # first stage writes them
+                # the raw channels are those of the step's start: only its first
+                # stage writes them. The first sub-step's first stage is the whole
+                # step's, already in stages[0]
+                if n_sub == 1 or sub > 0 or stage > 0:
 $RHS_INLINE
-                        contacts[stage] = events
-                    if n_sub == 1 and EVENT_SUBSTEPS > 1 and (
-                        contacts[1] != contacts[0] or contacts[2] != contacts[0]
-                        or contacts[3] != contacts[0]
-                    ):
-                        refine = True
-                        break
+                    # a stage that sees another pattern than the first ends the
+                    # whole step's attempt at once
+                    if stage == 0:
+                        pattern = events
+                    elif n_sub == 1 and EVENT_SUBSTEPS > 1 and events != pattern:
+                        n_sub = EVENT_SUBSTEPS
+                        h_sub = dt / n_sub
+                        half_sub = 0.5 * h_sub
+                        e_half, e_full = 3, 4
+                        stage = 0
+                        refined += 1
+                        continue
+                stage += 1
+                if stage == 4:
                     sixth = h_sub / 6.0
                     for i in range(N_STATE):
                         slope = stages[0, i] + 2.0 * (stages[1, i] + stages[2, i]) + stages[3, i]
                         y[i] += sixth * slope
 $EXACT_UPDATE
-                if not refine:
-                    break
-                n_sub = EVENT_SUBSTEPS
-                h_sub = dt / n_sub
-                half_sub = 0.5 * h_sub
-                e_half, e_full = 3, 4
-                refined += 1
+                    stage = 0
+                    sub += 1
+                    if sub == n_sub:
+                        break
             # wrap the phases so float64 keeps its resolution over hours; the usual
             # one-turn case by subtraction, exact (Sterbenz), equal to x % TWO_PI
             for k in range(N_PHASES):
@@ -653,9 +660,9 @@ def generate_source(
     params = ParameterLayout(d)
     rhs, writer = _rhs_source(d, params, defect_law=defect_law)
     phase_values = "\n".join(
-        f"                        ph[{k}] = phases[{k}] + adv[at, {k}]"
+        f"                ph[{k}] = phases[{k}] + adv[at, {k}]"
         for k in sorted(writer.phase_values)
-    ) or "                        pass"
+    ) or "                pass"
     # the right-hand side written out in the stage loop: an inlined call binds every
     # array argument anew, and numba counts a reference on each at every exit (this
     # took the kernel from 157 to 86 ms per simulated second; benchmarks/element_kernel.py)
@@ -664,7 +671,7 @@ def generate_source(
                           (r"\bdydt\[", "stages[stage, "),
                           (r"\bwant_raw\b", "(stage == 0 and sub == 0)")):
         inline = re.sub(pattern, repl, inline)
-    inline = "\n".join("                    " + line for line in inline.split("\n"))
+    inline = "\n".join("                " + line for line in inline.split("\n"))
     values = dict(
         RHS_INLINE=inline,
         NAME=d.name,
@@ -763,9 +770,9 @@ def _lawson_source(d: ModelDescription) -> dict[str, str]:
 
     values["EXACT_START"] = indented(start, 20)
     values["EXACT_STAGE"] = "\n".join([
-        " " * 28 + "if stage == 1:", indented(stage1, 32),
-        " " * 28 + "elif stage == 2:", indented(stage2, 32),
-        " " * 28 + "else:", indented(stage3, 32),
+        " " * 20 + "if stage == 1:", indented(stage1, 24),
+        " " * 20 + "elif stage == 2:", indented(stage2, 24),
+        " " * 20 + "else:", indented(stage3, 24),
     ])  # fmt: skip
     values["EXACT_UPDATE"] = indented(update, 20)
     return values
