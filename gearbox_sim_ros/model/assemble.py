@@ -365,8 +365,8 @@ def advance(y, phases, p, tables, ball_cos, ball_sin, exact, dt, down, up, n_sam
     patterns (the first sub-step's first stage is the step's own). Across such
     an event RK4 is only first or second order (the error of a step grows with
     the corner or jump times a power of the step), and the fraction of the
-    step on either side decides it: at the default step it put ~8 % error into a cracked gearbox's fault
-    impulse over 1 s (README, "Contact events").
+    step on either side decides it: at the default step it put ~8 % error into
+    a cracked gearbox's fault impulse over 1 s (README, "Contact events").
 
     The output rate is up/down times the integrator's (a rational resampler:
     down steps per up output samples). speed, load: factors of the configured
