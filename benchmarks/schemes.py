@@ -15,7 +15,7 @@ the shared machine's load falls on all alike:
   ``before_after.py`` drives it). It runs the model of that day: linear
   bearings and one mesh spring, no ball-by-ball contact, no per-pair mesh.
 - **rk4**: today's kernel at today's default (``numerics.scheme: rk4``, 102.4 kHz,
-  contact events taken again in ``numerics.event_substeps`` = 4 sub-steps).
+  contact events taken again in ``numerics.event_substeps`` = 3 sub-steps).
 - **lawson**: the same kernel with the resonators' mounts solved exactly
   (``numerics.scheme: lawson``, 76.8 kHz at 51.2 kHz output).
 - **rk4-plain**, **lawson-plain**: both with ``event_substeps: 1`` (no step

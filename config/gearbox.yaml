@@ -110,5 +110,8 @@ signal:
 numerics:
   radians_per_step: 1.0       # |lambda| dt of the stiffest mode (16.1 kHz sensor resonators): the
                               # RK4 step follows from the model, 9.77 us (2 per sample) at 51.2 kHz
+  event_substeps: 3           # a step in which a contact opens or closes (a tooth pair enters,
+                              # leaves, parts or meets again) is taken again as this many
+                              # sub-steps; 1: none (README, "Contact events")
   scheme: rk4                 # rk4 | lawson: the resonators' mounts solved exactly, the step set by
                               # the 6.2 kHz mesh mode (numerics.py; README, "Integration schemes")

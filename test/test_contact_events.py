@@ -71,7 +71,7 @@ def test_the_crack_impulse_converges_over_one_second_only_with_the_events_refine
     """README (convergence row): over 1 s the crack's impulse peak (max |cracked -
     healthy| from the same start, per accelerometer) at the default step is
     within 2 % of a quarter step on every channel with the events refined
-    (measured 0.34 %), 7.8 % off on sensor2_x without (the refined quarter step
+    (measured 0.41 %), 7.7 % off on sensor2_x without (the refined quarter step
     the reference of both)."""
     base = _quiet(GearboxConfig())
 

@@ -115,9 +115,9 @@ def test_lawson_and_rk4_reach_the_same_signal_when_both_are_converged():
 def test_default_step_is_converged_on_what_detectors_look_at(scheme):
     """The README's convergence table (0.4 s runs, realistic default, noise and
     cage slip off): for both schemes' default steps, with the contact events
-    taken again in 4 sub-steps, every figure within 2 % of a quarter step
-    (measured: RK4 0.41 %, Lawson 0.43 %, both the crack's impulse peak;
-    without the sub-steps Lawson's was 2.4 % off)."""
+    taken again in 3 sub-steps, every figure within 2 % of a quarter step
+    (measured: RK4 0.32 %, the spall's impulse peak; Lawson 0.43 %, the
+    crack's; without the sub-steps Lawson's crack peak was 2.4 % off)."""
     rows, steps = convergence_table(_scheme(GearboxConfig(), scheme), 0.4)
     assert steps["quarter"] == pytest.approx(steps["default"] / 4, rel=1e-12)
     assert {r.case for r in rows} == {"healthy", "spall (paper)", "crack 60 deg",

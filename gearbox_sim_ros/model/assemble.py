@@ -642,7 +642,7 @@ $GUARD_NAMED
 
 
 def generate_source(
-    description: ModelDescription, defect_law: bool = True, event_substeps: int = 4
+    description: ModelDescription, defect_law: bool = True, event_substeps: int = 3
 ) -> tuple[str, dict]:
     """Kernel source for ``description`` and facts about it (channels, counts).
 
@@ -789,7 +789,7 @@ class Kernel:
     """A compiled kernel for one topology, and how to feed it."""
 
     def __init__(
-        self, description: ModelDescription, defect_law: bool = True, event_substeps: int = 4
+        self, description: ModelDescription, defect_law: bool = True, event_substeps: int = 3
     ) -> None:
         self.defect_law = defect_law
         self.event_substeps = event_substeps
@@ -864,7 +864,7 @@ _KERNELS: dict[tuple[str, bool, int], Kernel] = {}
 
 
 def kernel_for(
-    description: ModelDescription, defect_law: bool = True, event_substeps: int = 4
+    description: ModelDescription, defect_law: bool = True, event_substeps: int = 3
 ) -> Kernel:
     """The compiled kernel of ``description``'s topology, with or without the
     bearings' defect law, refining contact events in ``event_substeps``

@@ -477,7 +477,7 @@ class NumericsConfig:
 
     radians_per_step: float = _limit(1.0, 0.05, 2.5, "rad")
     event_substeps: int = _limit(
-        4, 1, 64, integer=True,
+        3, 1, 64, integer=True,
         doc="sub-steps of an integrator step in which a contact opens or closes "
         "(a tooth pair, a corner, the coast flanks); 1 takes no step again",
     )  # fmt: skip
