@@ -75,7 +75,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=run)
 
 
-def _with_scheme(config: GearboxConfig, args: argparse.Namespace) -> GearboxConfig:
+def _with_numerics(config: GearboxConfig, args: argparse.Namespace) -> GearboxConfig:
     """``config`` with the scheme and the event sub-steps asked for, if any."""
     if args.scheme is not None:
         config = config.with_numerics(scheme=args.scheme)
@@ -180,7 +180,7 @@ def start_times() -> dict[str, float]:
 def convergence(args: argparse.Namespace) -> int:
     from ..convergence import convergence_table, format_table, with_radians_per_step
 
-    base = _with_scheme(GearboxConfig().paper_ideal() if args.ideal else GearboxConfig(), args)
+    base = _with_numerics(GearboxConfig().paper_ideal() if args.ideal else GearboxConfig(), args)
     if args.radians_per_step is not None:
         base = with_radians_per_step(base, args.radians_per_step)
     rows, steps = convergence_table(base, args.convergence_duration)
@@ -199,7 +199,7 @@ def convergence(args: argparse.Namespace) -> int:
 def run(args: argparse.Namespace) -> int:
     if args.convergence:
         return convergence(args)
-    base = _with_scheme(GearboxConfig(), args)
+    base = _with_numerics(GearboxConfig(), args)
     figures: dict[str, object] = {}
     figures["real_time_factor"] = {
         "healthy": real_time_factor(base, args.duration),

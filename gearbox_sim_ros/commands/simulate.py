@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..analysis import indicators
 from ..model import GearboxSimulator, SimulationChunk
 from ..model.config import ConfigError
 from ..model.drivetrain import studied_pinion_torque
@@ -39,10 +40,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def summary(sim: GearboxSimulator, chunk: SimulationChunk, elapsed: float) -> dict:
     """RMS per channel, mean mesh force and the characteristic frequencies."""
     config = sim.config
-    # the dot product reads each channel once; mean(square(x)) made a 12 MB
-    # temporary of every channel of a 30 s run (90 ms of the whole process)
     rms = {
-        name: float(np.sqrt(np.dot(values, values) / values.size))
+        name: float(indicators.rms(values))
         for name, values in chunk.channels().items()
         if name not in ("pinion_angle", "tacho")
     }
