@@ -3,7 +3,8 @@
 What must hold:
 - a ``gearbox-sim`` subcommand imports only its own module, and a whole
   ``simulate`` run never imports ``scipy.signal`` (the most expensive import
-  of a start);
+  of a start), nor ``scipy.linalg`` (numba's BLAS check, model/numba_start.py),
+  and scipy.linalg and numba's BLAS calls work as ever after it;
 - the decimation filter written out with numpy is scipy.signal's, bit for bit;
 - `gearbox-sim simulate` fills the whole run while the kernel runs, with the samples
   of `GearboxSimulator.run` bit for bit, and a failure there reaches the caller.
@@ -48,6 +49,28 @@ def test_simulate_never_imports_scipy_signal(tmp_path):
     assert out.exists()
     assert "numba" in loaded  # it did simulate
     assert "scipy.signal" not in loaded
+    assert "numba.np.arraymath" in loaded  # numba's registries are loaded ...
+    assert "scipy.linalg" not in loaded  # ... without scipy.linalg's package init
+
+
+def test_scipy_linalg_and_blas_work_after_the_quick_registries(tmp_path):
+    """After a simulator start (numba's registries loaded without scipy.linalg), a
+    later ``import scipy.linalg`` is whole (its cython_blas attribute included) and a
+    jitted function calling BLAS compiles and gives numpy's answer."""
+    code = (
+        "import numpy as np, numba\n"
+        "from gearbox_sim_ros.model import GearboxConfig, GearboxSimulator\n"
+        "GearboxSimulator(GearboxConfig()).advance(64)\n"
+        "assert 'scipy.linalg' not in sys.modules\n"
+        "import scipy.linalg\n"
+        "assert scipy.linalg.cython_blas is sys.modules['scipy.linalg.cython_blas']\n"
+        "a = np.arange(9.0).reshape(3, 3)\n"
+        "np.testing.assert_allclose(scipy.linalg.solve(a + 3 * np.eye(3), np.ones(3)),"
+        " np.linalg.solve(a + 3 * np.eye(3), np.ones(3)))\n"
+        "matmul = numba.njit(lambda x, y: x @ y)\n"
+        "np.testing.assert_array_equal(matmul(a, a), a @ a)"
+    )
+    assert "numba" in _modules_after(code)
 
 
 @pytest.mark.parametrize("steps", [2, 3, 4, 5, 8, 16])

@@ -61,6 +61,7 @@ from .description import ModelDescription, Sensor
 from .elements import ball_bearing, base, cracked_shaft, drive, gear_mesh, spring_damper
 from .elements.ball_bearing import BallBearing
 from .elements.gear_mesh import GearMesh
+from .numba_start import load_numba_registries
 
 _LAW_MODULES = (base, spring_damper, ball_bearing, gear_mesh, cracked_shaft, drive)
 _IMPORTS = (
@@ -801,6 +802,7 @@ class Kernel:
         self.n_state = description.layout.n_state
         self.n_phases = len(description.phases)
         self.path = _write(self.source, _fingerprint(self.source))
+        load_numba_registries()  # before numba's first cache load: ~0.15 s less to start
         self.module = _load(self.path)
 
     def parameter_vector(self, description: ModelDescription) -> np.ndarray:

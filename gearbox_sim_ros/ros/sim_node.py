@@ -160,18 +160,6 @@ class GearboxSimNode(Node):
         check_sim_time(use_sim_time, self._rate_factor)
         self._sim_clock = ExternalClock(self, self._stop) if use_sim_time else None
         self._diag_period = float(node_values["diagnostics_period"])
-        # built first (~2 s with a warm numba cache): sample 0 is "now" only after that
-        simulator = GearboxSimulator(config, warmup=options.warmup)
-        if kernel_slots is not None:
-            simulator.kernel_slots = kernel_slots
-        self._schedule = Schedule(
-            simulator.sample_rate,
-            max(1, round(options.chunk_duration * simulator.sample_rate)),
-            self._rate_factor,
-            float(node_values["max_lag"]),
-        )
-        self._stats = PublishStats(self.chunk_duration, window=stats_window)
-
         stream = stream_qos(self.chunk_duration, float(node_values["history_duration"]))
         self._stream_depth = stream.depth
         chunk_type = message_class(SIGNAL_CHUNK)
@@ -231,6 +219,20 @@ class GearboxSimNode(Node):
         self.create_service(LoadScenario, "~/load_scenario", self._load_scenario_callback)
         self.create_service(StartRecording, "~/start_recording", self._start_recording_callback)
         self.create_service(Trigger, "~/stop_recording", self._stop_recording_callback)
+
+        # The simulator last (~0.2 s with a warm numba cache; the publishers above are
+        # discovered meanwhile), and sample 0 is "now" right after it: what comes between
+        # them is on the way to the first chunk (issue 14 item 3)
+        simulator = GearboxSimulator(config, warmup=options.warmup)
+        if kernel_slots is not None:
+            simulator.kernel_slots = kernel_slots
+        self._schedule = Schedule(
+            simulator.sample_rate,
+            max(1, round(options.chunk_duration * simulator.sample_rate)),
+            self._rate_factor,
+            float(node_values["max_lag"]),
+        )
+        self._stats = PublishStats(self.chunk_duration, window=stats_window)
 
         wanted, give_up = int(node_values["wait_for_subscribers"]), time.monotonic() + 30.0
         pubs = self._publishers_by_topic.values()
@@ -528,11 +530,6 @@ class GearboxSimNode(Node):
         """Start publishing (the simulation thread)."""
         self._thread = threading.Thread(target=self._run, name="gearbox_sim", daemon=True)
         self._thread.start()
-        # the recordings' typestore (~0.1 s of Python, cached) is built beside the stream,
-        # not before it (it would delay the first chunk) nor when a recording starts (it
-        # would hold the GIL then, for a whole chunk): here the simulation thread waits at
-        # most the interpreter's switch interval (5 ms) each time it needs the GIL
-        threading.Thread(target=_prepare_typestore, name="gearbox_typestore", daemon=True).start()
 
     def stop(self) -> None:
         """Stop the simulation thread and close a running recording."""
@@ -554,6 +551,7 @@ class GearboxSimNode(Node):
         schedule = self._schedule
         next_diag = time.monotonic() + self._diag_period
         last_fault_id = self.session.fault_label.id
+        typestore_pending = True
         while not self._stop.is_set():
             with self._lock:
                 t0 = time.perf_counter()
@@ -623,6 +621,16 @@ class GearboxSimNode(Node):
                 self._diag_pub.publish(diag)
                 recorded.append(("/diagnostics", DIAGNOSTICS_TYPE, diag))
             self._recording.record(recorded, pubs[-1].stamp_ns, self._resolved)
+            if typestore_pending:
+                # the recordings' typestore (~0.1 s of Python, cached) is built beside the
+                # stream, once the first chunk is out: before it, it delayed the first
+                # chunk (~10 ms of GIL waits in its publishing); when a recording starts it
+                # would hold the GIL for a whole chunk. Here the simulation thread waits at
+                # most the interpreter's switch interval (5 ms) each time it needs the GIL
+                typestore_pending = False
+                threading.Thread(
+                    target=_prepare_typestore, name="gearbox_typestore", daemon=True
+                ).start()
 
     def _guarded_step(self) -> list[Any]:
         """One session step; if the accepted configuration itself diverges (no
