@@ -73,6 +73,18 @@ def test_scipy_linalg_and_blas_work_after_the_quick_registries(tmp_path):
     assert "numba" in _modules_after(code)
 
 
+def test_without_the_blas_extension_numba_imports_scipy_linalg_itself():
+    """Where scipy's BLAS extension cannot be found, load_numba_registries falls back
+    to numba's own import, which loads the whole scipy.linalg: slower, never broken."""
+    code = (
+        "from gearbox_sim_ros.model import numba_start\n"
+        "numba_start._blas_extension_spec = lambda: None\n"
+        "numba_start.load_numba_registries()\n"
+        "assert 'numba.np.arraymath' in sys.modules and 'scipy.linalg' in sys.modules"
+    )
+    assert "numba.np.arraymath" in _modules_after(code)
+
+
 @pytest.mark.parametrize("steps", [2, 3, 4, 5, 8, 16])
 def test_decimation_filter_is_scipy_firwin(steps):
     """The same design as scipy.signal.firwin (length, window, cutoff): equal to

@@ -54,7 +54,7 @@ def load_numba_registries() -> None:
         sys.modules[BLAS_MODULE] = module
         try:
             spec.loader.exec_module(module)
-        except ImportError:
+        except Exception:  # noqa: BLE001 - only a shortcut: numba's own import then runs
             del sys.modules[BLAS_MODULE]
             module = None
     try:
