@@ -102,3 +102,32 @@ def test_client_values():
     assert v.type == ParameterType.PARAMETER_STRING
     reason = _readable_reason("Wrong parameter type, expected '3' got '4'", ["speed_rpm"])
     assert reason == "speed_rpm: wrong parameter type: expected double, got string"
+
+
+def test_client_teardown_that_hangs_is_bounded():
+    """If rclpy's teardown blocks (it did once after the answer was printed), the
+    client dumps the Python stacks and exits 1 at ``TEARDOWN_LIMIT``; it does not
+    hang. The hang is made here by a shutdown that sleeps far longer than that."""
+    import subprocess
+    import sys
+    import time
+
+    from gearbox_sim_ros.ros.environment import ros_environment
+
+    code = (
+        "import sys, time, rclpy\n"
+        "from gearbox_sim_ros.ros import client\n"
+        "client.TEARDOWN_LIMIT = 1.0\n"
+        "rclpy.try_shutdown = lambda: time.sleep(120)\n"
+        "sys.exit(client.main(['echo', '--duration', '0.2']))\n"
+    )
+    start = time.monotonic()
+    proc = subprocess.run(
+        [sys.executable, "-c", code], env=ros_environment(), capture_output=True, text=True,
+        timeout=90,
+    )  # fmt: skip
+    assert time.monotonic() - start < 60
+    assert proc.returncode == 1, proc.stderr
+    # the stack names where it hung: the sleeping shutdown, called from the client's main
+    assert "Timeout (0:00:01)!" in proc.stderr and "in <lambda>" in proc.stderr
+    assert "client.py" in proc.stderr and "in main" in proc.stderr

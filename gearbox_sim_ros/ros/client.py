@@ -24,6 +24,7 @@ the node did not answer in time.
 from __future__ import annotations
 
 import argparse
+import faulthandler
 import json
 import math
 import os
@@ -68,6 +69,8 @@ from .qos import diagnostics_qos, latched_qos, stream_qos
 from .shutdown import ignore_stop_signals, interrupt_on_stop_signals
 
 DEFAULT_NODE = "/gearbox_sim"
+#: s the node's and rclpy's teardown may take before the command gives up on it
+TEARDOWN_LIMIT = 20.0
 
 
 class ClientError(RuntimeError):
@@ -591,9 +594,18 @@ def main(argv: list[str] | None = None) -> int:
         return 0  # SIGINT or SIGTERM: asked to stop, not a failure
     finally:
         ignore_stop_signals()
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+        # The middleware's teardown hung once in the suite, after the answer was printed
+        # (test_colcon_workspace, stop 24; not reproduced in 85 runs). Bounded here: the
+        # Python stacks go to stderr and the command exits 1 instead of hanging forever
+        # (faulthandler's own thread, which needs no GIL while rclpy's C++ holds it).
+        sys.stdout.flush()
+        faulthandler.dump_traceback_later(TEARDOWN_LIMIT, exit=True)
+        try:
+            if node is not None:
+                node.destroy_node()
+            rclpy.try_shutdown()
+        finally:
+            faulthandler.cancel_dump_traceback_later()
 
 
 if __name__ == "__main__":
