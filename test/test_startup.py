@@ -53,7 +53,7 @@ def test_simulate_never_imports_scipy_signal(tmp_path):
     assert "scipy.linalg" not in loaded  # ... without scipy.linalg's package init
 
 
-def test_scipy_linalg_and_blas_work_after_the_quick_registries(tmp_path):
+def test_scipy_linalg_and_blas_work_after_the_quick_registries():
     """After a simulator start (numba's registries loaded without scipy.linalg), a
     later ``import scipy.linalg`` is whole (its cython_blas attribute included) and a
     jitted function calling BLAS compiles and gives numpy's answer."""

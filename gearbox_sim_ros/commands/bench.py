@@ -77,11 +77,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def _with_numerics(config: GearboxConfig, args: argparse.Namespace) -> GearboxConfig:
     """``config`` with the scheme and the event sub-steps asked for, if any."""
-    if args.scheme is not None:
-        config = config.with_numerics(scheme=args.scheme)
-    if args.event_substeps is not None:
-        config = config.with_numerics(event_substeps=args.event_substeps)
-    return config
+    asked = {"scheme": args.scheme, "event_substeps": args.event_substeps}
+    return config.with_numerics(**{k: v for k, v in asked.items() if v is not None})
 
 
 def real_time_factor(config: GearboxConfig, duration: float) -> float:
